@@ -13,7 +13,9 @@ from fuzzygear.errors import InputError
 gmsh = pytest.importorskip("gmsh")
 pytestmark = pytest.mark.skipif(shutil.which("ccx") is None, reason="CalculiX ccx not installed")
 
-COARSE = {"fem.contact_size": 0.3, "fem.zone_size": 1.5, "fem.far_size": 1.5}
+# 0.19 % below the finest mesh's STE at 21 s a position (README's convergence table)
+COARSE = {"fem.contact_size": 0.1, "fem.zone_size": 1.0, "fem.far_size": 4.0,
+          "fem.body_size": 8.0}
 
 
 @pytest.fixture(scope="module")
@@ -64,8 +66,26 @@ def test_linear_in_torque_and_more_compliant_than_rigid_bodies(two_positions):
 
 def test_mirror_image_positions_agree(two_positions):
     _, (a, b) = two_positions
-    assert b["ste_um"] == pytest.approx(a["ste_um"], rel=0.02)
+    assert b["ste_um"] == pytest.approx(a["ste_um"], rel=0.005)
     assert a["pairs_in_contact"] == b["pairs_in_contact"] == 2  # both in the two-pair zone
+    # the pair entering the mesh at one position is the pair leaving it at the other
+    fa = [f for f in a["pair_force_N"] if f > 0]
+    fb = [f for f in b["pair_force_N"] if f > 0]
+    assert fb[::-1] == pytest.approx(fa, rel=0.01)
+
+
+def test_pair_forces_carry_the_load_on_the_line_of_action(two_positions):
+    model, results = two_positions
+    pair = model.pair
+    aw = pair.operating_pressure_angle
+    normal = np.array([np.cos(aw), -np.sin(aw)])  # of the line of action
+    t1 = pair.pinion.base_radius * np.array([np.cos(-aw), np.sin(-aw)])  # its pinion tangency
+    for res in results:
+        assert sum(res["pair_force_N"]) == pytest.approx(
+            model.torque / pair.gear.base_radius, rel=0.01)
+        pts = np.array([p for p in res["pair_point_mm"] if p is not None])
+        assert np.abs((pts - t1) @ normal).max() < 0.02  # mm off the line of action
+        assert np.linalg.norm(pts[1] - pts[0]) == pytest.approx(pair.base_pitch, rel=0.005)
 
 
 def test_missing_ccx_names_the_package(monkeypatch, tmp_path):
@@ -83,3 +103,6 @@ def test_hertz_line_contact_with_the_same_machinery(tmp_path):
     r = hertz_check(tmp_path, radius=10.0, half_width=0.5, size_contact=0.5 / 12)
     assert r.a_fe == pytest.approx(r.a_hertz, rel=0.02)
     assert r.p0_fe == pytest.approx(r.p0_hertz, rel=0.02)
+    # CalculiX's nodal pressures carry the reaction force and follow the ellipse
+    assert r.force_pressure == pytest.approx(r.force, rel=0.01)
+    assert r.profile_rms < 0.05

@@ -225,7 +225,6 @@ def fem(
 
 
 def _fem(config, out, positions, jobs):
-    import csv
     import time
 
     import numpy as np
@@ -233,6 +232,7 @@ def _fem(config, out, positions, jobs):
     from .config import build_model, fem_settings, load_case
     from .fem.reference import fem_ste
     from .fem.run import ccx_path
+    from .output import write_fem_csv
 
     ccx_path()
     case = load_case(config)
@@ -246,12 +246,7 @@ def _fem(config, out, positions, jobs):
     rows = fem_ste(model, material, settings, cycles, out, jobs)
     wall = time.perf_counter() - t
     out.mkdir(parents=True, exist_ok=True)
-    with (out / "fem_ste.csv").open("w", newline="") as fh:
-        w = csv.writer(fh)
-        w.writerow(["cycle_ratio", "ste_um", "pairs_in_contact", "nodes", "torque_Nmm"])
-        for r in rows:
-            w.writerow([f"{r['cycle_ratio']:.6f}", f"{r['ste_um']:.8g}", r["pairs_in_contact"],
-                        r["nodes"], f"{case.load.torque:g}"])
+    write_fem_csv(rows, case.load.torque, out / "fem_ste.csv")
     s = np.array([r["ste_um"] for r in rows])
     console.print(f"FE STE over {n} positions: mean {s.mean():.4f} um, peak-to-peak "
                   f"{np.ptp(s):.4f} um, min {s.min():.4f}, max {s.max():.4f} "

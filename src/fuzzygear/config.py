@@ -120,10 +120,10 @@ class FemSection(_Section):
     bore_radius: float = Field(20.0, gt=0)
     contact_size: float = Field(0.04, gt=0)
     contact_radius: float = Field(0.25, gt=0)
-    zone_size: float = Field(0.3, gt=0)
+    zone_size: float = Field(0.5, gt=0)
     zone_radius: float = Field(12.0, gt=0)
-    far_size: float = Field(2.5, gt=0)
-    body_size: float = Field(5.0, gt=0)
+    far_size: float = Field(4.0, gt=0)
+    body_size: float = Field(8.0, gt=0)
     penalty: float = Field(1e8, gt=0)
     positions: int = Field(16, ge=1, le=512)
 

@@ -26,6 +26,28 @@ def write_ste_csv(result, path):
     return path
 
 
+def write_fem_csv(rows, torque, path):
+    """``fem_ste.csv``, the columns of ``ste.csv`` that the FE model gives: cycle_ratio, ste_um,
+    pairs_in_contact, the normal force of each pair (N, pairs numbered as in ``ste.csv``) and
+    its share, then the mesh size and the torque (N mm)."""
+    path = Path(path)
+    ks = sorted({k for r in rows for k in r["pairs"]})
+    cols = ["cycle_ratio", "ste_um", "pairs_in_contact"]
+    cols += [f"force_pair_{k}_N" for k in ks] + [f"share_pair_{k}" for k in ks]
+    cols += ["nodes", "torque_Nmm"]
+    with path.open("w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(cols)
+        for r in rows:
+            force = dict(zip(r["pairs"], r["pair_force_N"], strict=True))
+            total = sum(force.values()) or 1.0
+            row = [f"{r['cycle_ratio']:.6f}", f"{r['ste_um']:.8g}", r["pairs_in_contact"]]
+            row += [f"{force.get(k, 0.0):.8g}" for k in ks]
+            row += [f"{force.get(k, 0.0) / total:.6g}" for k in ks]
+            w.writerow(row + [r["nodes"], f"{torque:g}"])
+    return path
+
+
 def read_ste_csv(path):
     """Read (cycle_ratio, ste_um, pairs_in_contact) arrays back from an ``ste.csv``."""
     import numpy as np

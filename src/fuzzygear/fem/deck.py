@@ -1,8 +1,8 @@
 """CalculiX input decks (units: mm, N, MPa).
 
-Plane strain CPE8 with the face width as section thickness, frictionless surface-to-surface
-contact with a linear pressure-overclosure penalty, the driving gear's hub held, the driven
-gear's hub turned rigidly about its centre in steps (u = beta z x (x - c)).
+Plane strain (CPE8 and CPE6) with the face width as section thickness, frictionless
+surface-to-surface contact with a linear pressure-overclosure penalty, the driving gear's hub
+held, the driven gear's hub turned rigidly about its centre in steps (u = beta z x (x - c)).
 """
 
 from dataclasses import dataclass
@@ -23,17 +23,24 @@ def _lines(values, per=8):
 
 
 def write_deck(path, mesh, material: Material, thickness, steps, pairs, penalty=1e8,
-               held="PINION", turned="GEAR", print_u=()):
+               held="PINION", turned="GEAR"):
     """Write a deck: ``held``'s hub fixed, one static step per entry of ``steps`` (the
     prescribed displacements (n, 2) of ``turned``'s hub nodes, mm), one contact pair per entry
     of ``pairs`` ((held tooth, turned tooth) indices, the held tooth's surface the slave);
-    reactions of the held hub, the contact pressures and the displacements of the node sets in
-    ``print_u`` are printed at every step."""
+    reactions of the held hub and each pair's total contact force are printed (.dat) and the
+    nodal contact pressures written (.frd) at every step."""
     out = ["*HEADING", "fuzzygear finite-element reference, plane strain", "*NODE"]
     out += [f"{i + 1}, {x:.10f}, {y:.10f}" for i, (x, y) in enumerate(mesh.nodes)]
-    for name, ids in mesh.element_sets.items():
-        out.append(f"*ELEMENT, TYPE=CPE8, ELSET={name}")
-        out += [f"{e}, " + ", ".join(map(str, mesh.elements[e - 1])) for e in ids]
+    for name, members in mesh.element_sets.items():
+        parts = []
+        for kind, (ids, conn) in mesh.elements.items():
+            rows = np.isin(ids, members)
+            if rows.any():
+                parts.append(f"{name}_{kind}")
+                out.append(f"*ELEMENT, TYPE={kind}, ELSET={parts[-1]}")
+                out += [f"{e}, " + ", ".join(map(str, r))
+                        for e, r in zip(ids[rows], conn[rows], strict=True)]
+        out += [f"*ELSET, ELSET={name}", ", ".join(parts)]
     for name, ids in mesh.node_sets.items():
         out += [f"*NSET, NSET={name}", _lines(ids, 16)]
     for name, edges in mesh.edge_sets.items():
@@ -52,9 +59,9 @@ def write_deck(path, mesh, material: Material, thickness, steps, pairs, penalty=
         out += ["*STEP, INC=200", "*STATIC", "1., 1., 1e-6, 1.", "*BOUNDARY"]
         for n, (dx, dy) in zip(hub, disp, strict=True):
             out += [f"{n}, 1, 1, {dx:.12e}", f"{n}, 2, 2, {dy:.12e}"]
-        out += [f"*NODE PRINT, NSET={held}_HUB", "RF", "*CONTACT PRINT", "CSTR"]
-        for name in print_u:
-            out += [f"*NODE PRINT, NSET={name}", "U"]
+        out += [f"*NODE PRINT, NSET={held}_HUB", "RF", "*CONTACT FILE", "CSTR"]
+        for k1, k2 in pairs:
+            out += [f"*CONTACT PRINT, SLAVE={held}_T{k1}, MASTER={turned}_T{k2}", "CF"]
         out.append("*END STEP")
     path.write_text("\n".join(out) + "\n")
     return path

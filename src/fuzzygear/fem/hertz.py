@@ -4,11 +4,10 @@ The check that meshing, deck, contact law and result reading reproduce a closed 
 are trusted with gears. Plane strain, unit thickness, both bodies of the same material:
 ``E* = E / (2 (1 - nu^2))``, half-width ``a = sqrt(4 F' R / (pi E*))``, peak pressure
 ``p0 = 2 F' / (pi a)`` (Johnson, Contact Mechanics, 1985, sec. 4.2), F' the force per unit length.
-The FE half-width is where the nodal overclosure (from the printed displacements of both
-surfaces) changes sign on either side, the FE peak pressure the penalty slope times the
-overclosure at the centre. (The nodal overclosure inside the contact comes out nearly flat, not
-elliptic: it is not the integration-point pressure of CalculiX's surface-to-surface contact, so
-only its edges and centre are compared.)
+The FE pressure is CalculiX's nodal contact pressure (``*CONTACT FILE``, CPRESS) on the block:
+its integral is checked against the reaction force, its second moment gives the half-width, its
+peak the peak pressure, and its profile is compared with Hertz's ellipse node by node. (The 2D
+approach of a finite block has no closed form, so the force-width relation stands for it.)
 """
 
 from dataclasses import dataclass
@@ -17,18 +16,20 @@ from pathlib import Path
 import numpy as np
 
 from .deck import Material, write_deck
-from .mesh import _collect, _distance, _threshold, check_quads
-from .run import read_node_prints, run_ccx
+from .mesh import _collect, _distance, _threshold, check_jacobians, surface_integral
+from .run import read_contact_file, read_reactions, run_ccx
 
 
 @dataclass(frozen=True)
 class HertzResult:
-    force: float          # N per mm of length
+    force: float          # N per mm of length, from the reactions
     a_fe: float           # mm
     p0_fe: float          # MPa
     a_hertz: float
     p0_hertz: float
     nodes: int
+    force_pressure: float  # N per mm, the nodal contact pressure integrated over the surface
+    profile_rms: float     # RMS of FE minus Hertz pressure at the contact nodes, over p0
 
 
 def hertz_line(force, radius, material: Material):
@@ -69,7 +70,7 @@ def cylinder_on_block_mesh(radius, size_contact, size_far, zone):
         gmsh.model.mesh.generate(2)
         mesh = _collect(gmsh, {"BLOCK": blk, "CYL": cyl}, {"BLOCK": [lines[0]], "CYL": [top]},
                         {"BLOCK": {0: [lines[2]]}, "CYL": {0: [arc1, arc2]}})
-        check_quads(mesh)
+        check_jacobians(mesh)
         return mesh
     finally:
         gmsh.finalize()
@@ -90,31 +91,23 @@ def hertz_check(folder, radius=10.0, half_width=0.5, material=None, penalty=1e8,
     hub = mesh.node_sets["CYL_HUB"]
     step = np.column_stack([np.zeros(hub.size), -d * np.ones(hub.size)])
     deck = write_deck(folder / "hertz.inp", mesh, material, 1.0, [step], [(0, 0)], penalty,
-                      held="BLOCK", turned="CYL", print_u=("BLOCK_T0_NODES", "CYL_T0_NODES"))
-    res = read_node_prints(run_ccx(deck))[-1]
-    f = abs(sum(v[1] for v in res[("forces", "BLOCK_HUB")].values()))
-    a_h, p_h = hertz_line(f, radius, material)
-    x, p = _pressures(mesh, res, penalty)
-    o = np.argsort(x)
-    x, p = x[o], p[o]
-    edges = []
-    for side in (x < 0, x > 0):
-        xs, ps = x[side], p[side]
-        i = np.flatnonzero(np.diff(np.sign(ps)) != 0)
-        j = i[np.argmin(np.abs(xs[i]))]  # the crossing nearest the centre
-        edges.append(abs(xs[j] - ps[j] * (xs[j + 1] - xs[j]) / (ps[j + 1] - ps[j])))
-    p0 = float(np.interp(0.0, x, p))
-    return HertzResult(f, float(np.mean(edges)), p0, float(a_h), float(p_h), mesh.n_nodes)
+                      held="BLOCK", turned="CYL")
+    dat = run_ccx(deck)
+    f = abs(sum(v[1] for v in read_reactions(dat)[-1].values()))
+    p = read_contact_file(dat.with_suffix(".frd"))[-1]
+    return _compare(mesh, p, f, radius, material)
 
 
-def _pressures(mesh, res, penalty=1e8):
-    def deformed(name):
-        u = res[("displacements", name)]
-        ids = np.array(sorted(u))
-        return mesh.nodes[ids - 1] + np.array([u[i] for i in ids])
-
-    blk = deformed("BLOCK_T0_NODES")
-    blk = blk[np.argsort(blk[:, 0])]
-    cyl = deformed("CYL_T0_NODES")
-    over = np.interp(cyl[:, 0], blk[:, 0], blk[:, 1]) - cyl[:, 1]
-    return cyl[:, 0], penalty * over
+def _compare(mesh, p, force, radius, material):
+    """Moments of the nodal pressure over the block's surface: its force, and the half-width of
+    the ellipse with the same second moment, a^2 = 4 int p x^2 / int p; p0 the largest value."""
+    edges = mesh.edge_sets["BLOCK_T0"]
+    x = {n: mesh.nodes[n - 1, 0] for n in p}
+    f_p = surface_integral(mesh, edges, p)
+    a_fe = float(np.sqrt(4.0 * surface_integral(mesh, edges, {n: p[n] * x[n] ** 2 for n in p})
+                         / f_p))
+    p0 = max(p.values())
+    a_h, p_h = hertz_line(force, radius, material)
+    ellipse = {n: p_h * np.sqrt(max(0.0, 1.0 - (x[n] / a_h) ** 2)) for n in p}
+    rms = float(np.sqrt(np.mean([(p[n] - ellipse[n]) ** 2 for n in p])) / p_h)
+    return HertzResult(force, a_fe, p0, float(a_h), float(p_h), mesh.n_nodes, f_p, rms)

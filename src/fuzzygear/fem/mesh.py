@@ -2,9 +2,11 @@
 
 Full gears: the tooth outline of ``fuzzygear.geometry`` (involute, rack-generated trochoid
 fillet, thinned by the backlash) repeated around the gear, a bore of radius ``bore_radius``,
-8-node quadrilaterals (gmsh's second-order incomplete elements, CalculiX CPE8), graded from
-``size_contact`` at the contact points to ``size_far`` away from the mesh. The two gears are
-separate bodies (never fragmented, so touching teeth do not merge).
+quadrilateral-dominant quadratic elements (gmsh's Blossom recombination and second-order
+incomplete elements: 8-node quadrilaterals, CalculiX CPE8, and the few 6-node triangles, CPE6,
+that the recombination leaves), graded from ``size_contact`` at the contact points to
+``size_far`` away from the mesh. The two gears are separate bodies (never fragmented, so
+touching teeth do not merge).
 """
 
 from dataclasses import dataclass, field
@@ -13,15 +15,18 @@ import numpy as np
 
 from ..geometry import Gear
 
+GMSH_TYPES = {16: "CPE8", 9: "CPE6"}  # gmsh element type -> CalculiX plane-strain type
+CORNERS = {"CPE8": 4, "CPE6": 3}
+
 
 @dataclass
 class Mesh:
-    """Nodes (N, 2) mm with ids 1..N, CPE8 elements (E, 8) of node ids (counter-clockwise,
-    corners then midsides), and named node sets, element sets and edge sets
-    (element id, local edge 1..4)."""
+    """Nodes (N, 2) mm with ids 1..N; elements by CalculiX type, ``{"CPE8": (ids, (E, 8) node
+    ids), "CPE6": (ids, (E, 6) node ids)}`` (counter-clockwise, corners then midsides); named
+    node sets, element sets and edge sets (element id, local edge: 1 from corner 1 to 2, ...)."""
 
     nodes: np.ndarray
-    elements: np.ndarray
+    elements: dict
     node_sets: dict = field(default_factory=dict)
     element_sets: dict = field(default_factory=dict)
     edge_sets: dict = field(default_factory=dict)
@@ -30,17 +35,21 @@ class Mesh:
     def n_nodes(self):
         return int(self.nodes.shape[0])
 
+    @property
+    def n_elements(self):
+        return sum(int(ids.size) for ids, _ in self.elements.values())
+
 
 def gear_outline_curves(geo, gear: Gear, angle, centre, n_flank=40):
     """Add one gear's outline to the gmsh geo kernel; returns (curve loop tag, flank curves by
-    tooth: {k: (minus curve, tip curve, plus curve)}, centre point tag, root arc curves)."""
+    tooth: {k: (minus curve, tip curve, plus curve)}, centre point tag)."""
     c = np.asarray(centre, float)
     cen = geo.addPoint(c[0], c[1], 0.0)
     fil, flk = gear.fillet_points(n_flank // 2), gear.flank_points(n_flank)
     side = np.vstack([fil, flk[1:]])  # "+" side root -> tip, tooth frame
     z = gear.teeth
     rot = lambda a, p: p @ np.array([[np.cos(a), np.sin(a)], [-np.sin(a), np.cos(a)]])  # noqa
-    curves, flanks, roots = [], {}, []
+    curves, flanks = [], {}
     first_root = None
     prev_end = None
     for k in range(z):
@@ -50,8 +59,7 @@ def gear_outline_curves(geo, gear: Gear, angle, centre, n_flank=40):
         mpts = [geo.addPoint(x, y, 0.0) for x, y in minus]
         ppts = [geo.addPoint(x, y, 0.0) for x, y in plus[::-1]]
         if prev_end is not None:
-            roots.append(geo.addCircleArc(prev_end, cen, mpts[0]))
-            curves.append(roots[-1])
+            curves.append(geo.addCircleArc(prev_end, cen, mpts[0]))
         else:
             first_root = mpts[0]
         cm = geo.addSpline(mpts)
@@ -60,25 +68,25 @@ def gear_outline_curves(geo, gear: Gear, angle, centre, n_flank=40):
         curves += [cm, ct, cp]
         flanks[k] = (cm, ct, cp)
         prev_end = ppts[-1]
-    roots.append(geo.addCircleArc(prev_end, cen, first_root))
-    curves.append(roots[-1])
+    curves.append(geo.addCircleArc(prev_end, cen, first_root))
     # curves run clockwise (minus flank first); reverse for a counter-clockwise loop
     loop = geo.addCurveLoop([-t for t in curves[::-1]])
-    return loop, flanks, cen, roots
+    return loop, flanks, cen
 
 
 @dataclass(frozen=True)
 class MeshSizes:
-    """Element sizes (mm) of the final CPE8 mesh: ``contact`` within ``contact_radius`` of each
-    contact point, growing to ``mesh_zone`` within ``zone_radius`` of the pitch point and to
-    ``far`` on the other teeth, ``body`` inside the gear bodies."""
+    """Element sizes (mm): ``contact`` within ``contact_radius`` of each contact point, growing
+    to ``mesh_zone`` within ``zone_radius`` of the pitch point, to ``far`` on the other teeth and
+    ``body`` inside the gear bodies. Nothing is refined in the far teeth's root fillets: a
+    folded element there is straightened instead (``straighten_folded``)."""
 
     contact: float = 0.04
     contact_radius: float = 0.25
-    mesh_zone: float = 0.3
+    mesh_zone: float = 0.5
     zone_radius: float = 12.0
-    far: float = 2.5
-    body: float = 5.0
+    far: float = 4.0
+    body: float = 8.0
 
 
 def _bore(geo, centre, radius, cen):
@@ -135,11 +143,9 @@ def gear_pair_mesh(bodies, contact_points, sizes: MeshSizes, bore_radius, zone_c
         gmsh.option.setNumber("General.Terminal", 0)
         gmsh.model.add("pair")
         geo = gmsh.model.geo
-        surf, hubs, flank_curves, roots, rho = {}, {}, {}, [], []
+        surf, hubs, flank_curves = {}, {}, {}
         for (name, gear, angle, centre), teeth in zip(bodies, contact_teeth, strict=True):
-            loop, flanks, cen, root = gear_outline_curves(geo, gear, angle, centre)
-            roots += root
-            rho.append(gear.fillet_radius)
+            loop, flanks, cen = gear_outline_curves(geo, gear, angle, centre)
             hole, arcs = _bore(geo, centre, bore_radius, cen)
             surf[name] = geo.addPlaneSurface([loop, hole])
             hubs[name] = arcs
@@ -148,49 +154,124 @@ def gear_pair_mesh(bodies, contact_points, sizes: MeshSizes, bore_radius, zone_c
         zc = geo.addPoint(zone_centre[0], zone_centre[1], 0.0)
         geo.synchronize()
         fld = gmsh.model.mesh.field
-        s = 2.0  # gmsh sizes before the all-quad subdivision halves them
         fields = [
-            _threshold(fld, _distance(fld, points=cps), s * sizes.contact, s * sizes.far,
+            _threshold(fld, _distance(fld, points=cps), sizes.contact, sizes.far,
                        sizes.contact_radius, sizes.contact_radius + 20 * sizes.mesh_zone),
-            _threshold(fld, _distance(fld, points=[zc]), s * sizes.mesh_zone, s * sizes.body,
+            _threshold(fld, _distance(fld, points=[zc]), sizes.mesh_zone, sizes.body,
                        sizes.zone_radius, 4 * sizes.zone_radius),
         ]
         outline = [c for _, c in gmsh.model.getEntities(1)]
-        fields.append(_threshold(fld, _distance(fld, curves=outline), s * sizes.far,
-                                 s * sizes.body, 0.5, 15.0))
-        # the root fillets are tight (rack tip radius): elements there stay below half of it,
-        # so that no quadrilateral folds when its edge nodes are put on the curve
-        h_fillet = min(sizes.far, 0.5 * max(min(rho), 0.1))
-        fields.append(_threshold(fld, _distance(fld, curves=roots), s * h_fillet, s * sizes.far,
-                                 1.5, 4.0))
+        fields.append(_threshold(fld, _distance(fld, curves=outline), sizes.far, sizes.body,
+                                 0.5, 15.0))
         fmin = fld.add("Min")
         fld.setNumbers(fmin, "FieldsList", fields)
         fld.setAsBackgroundMesh(fmin)
         for opt, val in (("Mesh.MeshSizeExtendFromBoundary", 0), ("Mesh.MeshSizeFromPoints", 0),
                          ("Mesh.MeshSizeFromCurvature", 0), ("Mesh.RecombineAll", 1),
                          ("Mesh.Algorithm", 8), ("Mesh.RecombinationAlgorithm", 1),
-                         ("Mesh.SubdivisionAlgorithm", 1), ("Mesh.ElementOrder", 2),
+                         ("Mesh.ElementOrder", 2),
                          ("Mesh.SecondOrderIncomplete", 1)):
             gmsh.option.setNumber(opt, val)
         gmsh.model.mesh.generate(2)
         mesh = _collect(gmsh, surf, hubs, flank_curves)
-        check_quads(mesh)
+        straighten_folded(mesh)
+        check_jacobians(mesh)
         return mesh
     finally:
         gmsh.finalize()
 
 
-def check_quads(mesh):
-    """Refuse a mesh with a non-convex quadrilateral (CalculiX would stop on its Jacobian)."""
-    p = mesh.nodes[mesh.elements[:, :4] - 1]
-    e1 = np.roll(p, -1, axis=1) - p
-    e0 = p - np.roll(p, 1, axis=1)
-    cross = e0[..., 0] * e1[..., 1] - e0[..., 1] * e1[..., 0]
-    bad = np.flatnonzero(cross.min(axis=1) <= 0)
-    if bad.size:
-        x, y = mesh.nodes[mesh.elements[bad[0], 0] - 1]
-        raise RuntimeError(f"{bad.size} non-convex elements (first near x = {x:.3f}, "
-                           f"y = {y:.3f} mm): refine the mesh sizes")
+def _shape_derivatives(kind):
+    """dN/dxi and dN/deta (P, n) at the Gauss points (CPE8: 3 x 3, serendipity
+    quadrilateral on [-1, 1]^2; CPE6: 3, quadratic triangle on r, s >= 0, r + s <= 1)."""
+    if kind == "CPE8":
+        g = (-np.sqrt(0.6), 0.0, np.sqrt(0.6))
+        pts = np.array([(a, b) for a in g for b in g])
+        x, y = pts[:, 0:1], pts[:, 1:2]
+        a, b = np.array([-1.0, 1.0, 1.0, -1.0]), np.array([-1.0, -1.0, 1.0, 1.0])
+        dx = np.hstack([0.25 * a * (1 + b * y) * (2 * a * x + b * y),
+                        -x * (1 - y), 0.5 * (1 - y * y), -x * (1 + y), -0.5 * (1 - y * y)])
+        dy = np.hstack([0.25 * b * (1 + a * x) * (a * x + 2 * b * y),
+                        -0.5 * (1 - x * x), -y * (1 + x), 0.5 * (1 - x * x), -y * (1 - x)])
+        return dx, dy
+    pts = np.array([(1 / 6, 1 / 6), (2 / 3, 1 / 6), (1 / 6, 2 / 3)])
+    r, q = pts[:, 0:1], pts[:, 1:2]
+    t = 1 - r - q
+    z = np.zeros_like(r)
+    dr = np.hstack([1 - 4 * t, 4 * r - 1, z, 4 * (t - r), 4 * q, -4 * q])
+    ds = np.hstack([1 - 4 * t, z, 4 * q - 1, -4 * r, 4 * r, 4 * (t - q)])
+    return dr, ds
+
+
+def min_jacobians(mesh):
+    """Smallest Jacobian determinant of each element over its Gauss points (where CalculiX
+    checks it), by type: {type: (E,) array} (mm^2 per unit reference area; <= 0: folded)."""
+    out = {}
+    for kind, (_, conn) in mesh.elements.items():
+        p = mesh.nodes[conn - 1]  # (E, n, 2)
+        dx, dy = _shape_derivatives(kind)
+        xa, ya = p[..., 0] @ dx.T, p[..., 1] @ dx.T
+        xb, yb = p[..., 0] @ dy.T, p[..., 1] @ dy.T
+        out[kind] = np.min(xa * yb - ya * xb, axis=1)
+    return out
+
+
+def straighten_folded(mesh):
+    """Put the midside nodes of folded elements back on their straight edges (in place).
+
+    A coarse quadratic element on a tight concave curve (a far tooth's root fillet) folds when
+    its midside node is put on the curve; on the chord it is valid, at a geometric error of
+    ``h^2 / (8 rho)`` on a boundary that carries no contact. Returns the number repaired."""
+    n = 0
+    for kind, det in min_jacobians(mesh).items():
+        conn = mesh.elements[kind][1]
+        nc = CORNERS[kind]
+        for row in conn[det <= 0]:
+            for i in range(nc):
+                a, b = mesh.nodes[row[i] - 1], mesh.nodes[row[(i + 1) % nc] - 1]
+                mesh.nodes[row[nc + i] - 1] = 0.5 * (a + b)
+            n += 1
+    return n
+
+
+def check_jacobians(mesh):
+    """Refuse a mesh with a folded element (CalculiX would stop on its Jacobian)."""
+    for kind, det in min_jacobians(mesh).items():
+        bad = np.flatnonzero(det <= 0)
+        if bad.size:
+            x, y = mesh.nodes[mesh.elements[kind][1][bad[0], 0] - 1]
+            raise RuntimeError(f"{bad.size} folded {kind} elements (first near x = {x:.3f}, "
+                               f"y = {y:.3f} mm): refine the mesh sizes")
+
+
+def surface_integral(mesh, edges, nodal):
+    """Integral over a surface (edge set) of a nodal field, per unit thickness: Simpson's rule
+    on each quadratic edge (corner, midside, corner) with its chord length, exact for a field
+    quadratic along the edge. ``nodal`` maps node ids to values (missing nodes count 0)."""
+    rows = {}
+    for _, (ids, conn) in mesh.elements.items():
+        rows.update(zip(ids.tolist(), conn, strict=True))
+    total = 0.0
+    for eid, face in edges:
+        row = rows[eid]
+        nc = (row.size) // 2
+        a, b, m = row[face - 1], row[face % nc], row[nc + face - 1]
+        length = np.linalg.norm(mesh.nodes[b - 1] - mesh.nodes[a - 1])
+        f = [nodal.get(int(n), 0.0) for n in (a, m, b)]
+        total += length * (f[0] + 4.0 * f[1] + f[2]) / 6.0
+    return total
+
+
+def _ccw(xy, row, kind):
+    """The element's node order made counter-clockwise (CalculiX wants positive area)."""
+    nc = CORNERS[kind]
+    p = xy[row[:nc] - 1]
+    area = np.sum(p[:, 0] * np.roll(p[:, 1], -1) - np.roll(p[:, 0], -1) * p[:, 1])
+    if area >= 0:
+        return row
+    corners = [0, *range(nc - 1, 0, -1)]
+    mids = [nc + i for i in range(nc - 1, -1, -1)]
+    return row[corners + mids]
 
 
 def _collect(gmsh, surf, hubs, flank_curves):
@@ -200,39 +281,31 @@ def _collect(gmsh, surf, hubs, flank_curves):
     xy = xyz.reshape(-1, 3)[order, :2]
     new_id = np.zeros(int(tags.max()) + 1, dtype=np.int64)
     new_id[tags] = np.arange(1, tags.size + 1)
-    elements, element_sets, node_sets, edge_sets = [], {}, {}, {}
-    edge_of = {}
+    blocks = {kind: ([], []) for kind in GMSH_TYPES.values()}
+    element_sets, node_sets, edge_sets, edge_of = {}, {}, {}, {}
     eid = 0
     for name, s in surf.items():
-        etypes, etags, enodes = gmsh.model.mesh.getElements(2, s)
+        etypes, _, enodes = gmsh.model.mesh.getElements(2, s)
         ids = []
         for et, nodes in zip(etypes, enodes, strict=True):
-            if et != 16:
-                raise RuntimeError(f"unexpected gmsh element type {et} (want 8-node quads)")
-            conn = new_id[nodes.astype(np.int64)].reshape(-1, 8)
-            for row in conn:
-                p = xy[row[:4] - 1]
-                area = 0.5 * np.sum(p[:, 0] * np.roll(p[:, 1], -1) - np.roll(p[:, 0], -1) * p[:, 1])
-                if area < 0:  # counter-clockwise for CalculiX
-                    row = row[[0, 3, 2, 1, 7, 6, 5, 4]]
+            kind = GMSH_TYPES.get(int(et))
+            if kind is None:
+                raise RuntimeError(f"unexpected gmsh element type {et} (want quadratic "
+                                   f"quadrilaterals and triangles)")
+            nc = CORNERS[kind]
+            for row in new_id[nodes.astype(np.int64)].reshape(-1, 2 * nc):
+                row = _ccw(xy, row, kind)
                 eid += 1
-                elements.append(row)
+                blocks[kind][0].append(eid)
+                blocks[kind][1].append(row)
                 ids.append(eid)
-                for e in range(4):
-                    a, b = row[e], row[(e + 1) % 4]
+                for e in range(nc):
+                    a, b = row[e], row[(e + 1) % nc]
                     edge_of[(min(a, b), max(a, b))] = (eid, e + 1)
         element_sets[name] = np.array(ids)
-        hub = set()
-        for c in hubs[name]:
-            nt, _, _ = gmsh.model.mesh.getNodes(1, c, includeBoundary=True)
-            hub.update(new_id[nt.astype(np.int64)].tolist())
-        node_sets[f"{name}_HUB"] = np.array(sorted(hub))
+        node_sets[f"{name}_HUB"] = _curve_nodes(gmsh, hubs[name], new_id)
         for k, curves in flank_curves[name].items():
-            on = set()
-            for c in curves:
-                nt, _, _ = gmsh.model.mesh.getNodes(1, c, includeBoundary=True)
-                on.update(new_id[nt.astype(np.int64)].tolist())
-            node_sets[f"{name}_T{k}_NODES"] = np.array(sorted(on))
+            node_sets[f"{name}_T{k}_NODES"] = _curve_nodes(gmsh, curves, new_id)
             edges = []
             for c in curves:
                 _, _, lnodes = gmsh.model.mesh.getElements(1, c)
@@ -240,4 +313,14 @@ def _collect(gmsh, surf, hubs, flank_curves):
                     for a, b in new_id[ln.astype(np.int64)].reshape(-1, 3)[:, :2]:
                         edges.append(edge_of[(min(a, b), max(a, b))])
             edge_sets[f"{name}_T{k}"] = sorted(set(edges))
-    return Mesh(xy, np.array(elements), node_sets, element_sets, edge_sets)
+    elements = {kind: (np.array(ids, dtype=np.int64), np.array(rows, dtype=np.int64))
+                for kind, (ids, rows) in blocks.items() if ids}
+    return Mesh(xy, elements, node_sets, element_sets, edge_sets)
+
+
+def _curve_nodes(gmsh, curves, new_id):
+    on = set()
+    for c in curves:
+        nt, _, _ = gmsh.model.mesh.getNodes(1, c, includeBoundary=True)
+        on.update(new_id[nt.astype(np.int64)].tolist())
+    return np.array(sorted(on))

@@ -19,7 +19,7 @@ import numpy as np
 from ..model import MubocoPR, static_ste
 from .deck import Material, rotation_steps, write_deck
 from .mesh import MeshSizes, gear_pair_mesh
-from .run import hub_moment, read_contact_pressures, read_reactions, run_ccx
+from .run import hub_moment, read_contact_forces, read_reactions, run_ccx
 
 
 @dataclass(frozen=True)
@@ -36,8 +36,10 @@ class FemSettings:
 
 
 def position_layout(model: MubocoPR, c):
-    """Bodies (name, gear, tooth-0 angle, centre), contact points and contact teeth at cycle
-    ratio c, with the driven gear at the rigid touching angle."""
+    """Bodies (name, gear, tooth-0 angle, centre), contact points, contact teeth, the pitch
+    point and the pairs' offsets k at cycle ratio c, with the driven gear at the rigid touching
+    angle (pair k's contact point is at start + (c + k) p_b on the line of action, the offsets of
+    ``static_ste``'s pairs)."""
     p = model.mesh_pair
     g1, g2 = p.pinion, p.gear
     th1 = p.pinion_angle_at_start + c * 2 * np.pi / g1.teeth
@@ -46,17 +48,18 @@ def position_layout(model: MubocoPR, c):
     t1 = g1.base_radius * np.array([np.cos(-aw), np.sin(-aw)])
     u = np.array([np.sin(aw), np.cos(aw)])
     pb = p.base_pitch
-    pts, teeth1 = [], []
+    pts, teeth1, ks = [], [], []
     for k in range(-3, 4):
         s = p.start_of_contact + (c + k) * pb
         if p.start_of_contact - 0.6 * pb <= s <= p.end_of_contact + 0.6 * pb:
+            ks.append(k)
             teeth1.append(k % g1.teeth)
             pts.append(t1 + np.clip(s, p.start_of_contact, p.end_of_contact) * u)
     teeth2 = [(-k) % g2.teeth for k in teeth1]
     bodies = [("PINION", g1, th1, (0.0, 0.0)),
               ("GEAR", g2, th2 + np.pi + p.gear_phase, (p.centre_distance, 0.0))]
     pitch = t1 + g1.base_radius * np.tan(aw) * u
-    return bodies, np.array(pts), [teeth1, teeth2], pitch
+    return bodies, np.array(pts), [teeth1, teeth2], pitch, ks
 
 
 def solve_position(model: MubocoPR, material: Material, settings: FemSettings, c, folder):
@@ -67,7 +70,7 @@ def solve_position(model: MubocoPR, material: Material, settings: FemSettings, c
         return json.loads(done.read_text())
     folder.mkdir(parents=True, exist_ok=True)
     p = model.mesh_pair
-    bodies, pts, teeth, pitch = position_layout(model, c)
+    bodies, pts, teeth, pitch, ks = position_layout(model, c)
     mesh = gear_pair_mesh(bodies, pts, settings.sizes, settings.bore_radius, pitch, teeth)
     te_est = static_ste(model, cycle=[c]).te[0]
     beta0 = te_est / p.gear.base_radius
@@ -81,31 +84,46 @@ def solve_position(model: MubocoPR, material: Material, settings: FemSettings, c
     if len(steps) != len(betas):
         raise RuntimeError(f"{dat}: {len(steps)} result steps for {len(betas)} load steps")
     moments = [hub_moment(r, mesh.nodes, (0.0, 0.0)) for r in steps]
-    pressure = read_contact_pressures(dat)[-1]
-    peak = max(pressure.values(), default=0.0)
-    # a tooth pair is in contact where its slave (driver) flank carries pressure
-    loaded = [k for k in teeth[0]
-              if max((pressure.get(e, 0.0) for e, _ in mesh.edge_sets[f"PINION_T{k}"]),
-                     default=0.0) > 0.01 * peak]
+    forces, points = _pair_forces(read_contact_forces(dat), teeth[0])
     resultants = [np.sum(np.array(list(r.values())), axis=0).tolist() for r in steps]
     target = model.torque * p.pinion.base_radius / p.gear.base_radius
-    beta = interpolate_angle(betas, moments, target)
+    beta, (i, j) = interpolate_angle(betas, moments, target)
+    w = (beta - betas[i]) / (betas[j] - betas[i])  # linear in the rotation, as the torque
+    pair_force = [(1 - w) * fi + w * fj for fi, fj in zip(forces[i], forces[j], strict=True)]
+    total = sum(pair_force)
     res = {"cycle_ratio": float(c), "ste_um": p.gear.base_radius * beta * 1e3,
            "betas": betas, "moments": moments, "target_moment": target,
-           "hub_reaction_N": resultants, "pairs_in_contact": len(loaded),
-           "nodes": mesh.n_nodes, "elements": int(mesh.elements.shape[0]),
+           "hub_reaction_N": resultants, "pairs": ks,
+           "pair_force_N": pair_force, "pair_force_steps_N": forces,
+           "pair_point_mm": points[j],
+           "pairs_in_contact": int(sum(f > 0.01 * total for f in pair_force)),
+           "nodes": mesh.n_nodes, "elements": mesh.n_elements,
            "settings": asdict(settings)}
     done.write_text(json.dumps(res, indent=1))
     return res
 
 
+def _pair_forces(steps, teeth):
+    """Per step, each pair's contact force magnitude (N, on the slave driver flank) and its
+    point of application (mm; None where the pair carries nothing)."""
+    forces, points = [], []
+    for st in steps:
+        fs = [float(np.hypot(*st[f"PINION_T{k}"][0])) if f"PINION_T{k}" in st else 0.0
+              for k in teeth]
+        forces.append(fs)
+        points.append([st[f"PINION_T{k}"][1] if f > 0 else None
+                       for k, f in zip(teeth, fs, strict=True)])
+    return forces, points
+
+
 def interpolate_angle(betas, moments, target):
-    """Rotation that transmits ``target``: linear between the two steps nearest to it (the
-    pair is linear once the contacts are closed, so this extrapolates safely a little)."""
+    """Rotation that transmits ``target``, linear between the two steps nearest to it (the
+    pair is linear once the contacts are closed, so this extrapolates safely a little); returns
+    it and the indices of those two steps."""
     b, m = np.asarray(betas, float), np.asarray(moments, float)
-    i = np.argsort(np.abs(m - target))[:2]
-    slope = (b[i[1]] - b[i[0]]) / (m[i[1]] - m[i[0]])
-    return float(b[i[0]] + slope * (target - m[i[0]]))
+    i, j = (int(k) for k in np.argsort(np.abs(m - target))[:2])
+    slope = (b[j] - b[i]) / (m[j] - m[i])
+    return float(b[i] + slope * (target - m[i])), (i, j)
 
 
 def _job(args):

@@ -68,27 +68,42 @@ def read_reactions(dat: Path):
             for st in read_node_prints(dat)]
 
 
-_CSTR = re.compile(r"contact stress \(slave element\+face.*time\s+(\S+)")
+_CF = re.compile(r"statistics for slave set (\S+), master set (\S+) and time\s+(\S+)")
 
 
-def read_contact_pressures(dat: Path):
-    """Contact pressures per step: list of {slave element: largest pressure (MPa)}."""
-    steps, cur = [], None
-    for line in Path(dat).read_text().splitlines():
-        if _CSTR.search(line):
-            cur = {}
-            steps.append(cur)
+def read_contact_forces(dat: Path):
+    """Total contact force of each pair (``*CONTACT PRINT`` / ``CF``), per step: list of
+    {slave set: (force (fx, fy) N on the slave, its point of application (x, y) mm)}."""
+    steps, last_time = [], None
+    lines = Path(dat).read_text().splitlines()
+    for i, line in enumerate(lines):
+        m = _CF.search(line)
+        if not m:
             continue
-        parts = line.split()
-        if cur is not None and len(parts) == 5:
-            try:
-                e, p = int(parts[0]), float(parts[2])
-            except ValueError:
+        if m.group(3) != last_time:
+            steps.append({})
+            last_time = m.group(3)
+        force = [float(v) for v in lines[i + 4].split()[:2]]
+        point = [float(v) for v in lines[i + 8].split()[:2]]
+        steps[-1][m.group(1)] = (force, point)
+    return steps
+
+
+def read_contact_file(frd: Path):
+    """Nodal contact pressures (MPa) written by ``*CONTACT FILE`` / ``CSTR`` into a .frd file:
+    one {node: pressure} per output (step), the slave nodes' CPRESS values."""
+    steps, cur = [], None
+    with Path(frd).open() as fh:
+        for line in fh:
+            if line.startswith(" -4  CONTACT"):
+                cur = {}
+                steps.append(cur)
+            elif cur is not None and line.startswith(" -1"):
+                p = float(line[49:61])  # fields: node (10), COPEN, CSLIP1, CSLIP2, CPRESS, ...
+                if p != 0.0:
+                    cur[int(line[3:13])] = p
+            elif cur is not None and line.startswith(" -3"):
                 cur = None
-                continue
-            cur[e] = max(cur.get(e, 0.0), p)
-        elif cur is not None and parts:
-            cur = None
     return steps
 
 

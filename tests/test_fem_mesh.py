@@ -1,0 +1,59 @@
+"""Element checks of the finite-element mesh (no gmsh or CalculiX needed): closed-form Jacobians
+of quadratic elements, the repair of folded ones, and the deck's element blocks."""
+
+import numpy as np
+import pytest
+
+from fuzzygear.fem.deck import Material, write_deck
+from fuzzygear.fem.mesh import Mesh, check_jacobians, min_jacobians, straighten_folded
+
+
+def _square_and_triangle(scale=2.0):
+    """A square of side ``scale`` (CPE8, ids 1..8) and a right triangle with legs ``scale`` on
+    its right (CPE6, ids 9..14), both counter-clockwise, straight-sided."""
+    s = scale
+    nodes = np.array([[0, 0], [s, 0], [s, s], [0, s],                       # square corners
+                      [s / 2, 0], [s, s / 2], [s / 2, s], [0, s / 2],       # its midsides
+                      [2 * s, 0], [1.5 * s, 0], [1.5 * s, s / 2]], float)   # triangle extras
+    quad = np.array([[1, 2, 3, 4, 5, 6, 7, 8]])
+    tri = np.array([[2, 9, 3, 10, 11, 6]])
+    return Mesh(nodes, {"CPE8": (np.array([1]), quad), "CPE6": (np.array([2]), tri)},
+                element_sets={"BODY": np.array([1, 2])})
+
+
+def test_jacobians_of_straight_elements_are_their_area_ratios():
+    m = _square_and_triangle(2.0)
+    det = min_jacobians(m)
+    # [-1, 1]^2 -> side 2 square: J = 1; unit reference triangle -> legs 2: J = 4
+    assert det["CPE8"][0] == pytest.approx(1.0)
+    assert det["CPE6"][0] == pytest.approx(4.0)
+    check_jacobians(m)
+
+
+def test_a_folded_element_is_refused_then_straightened():
+    m = _square_and_triangle(2.0)
+    m.nodes[4] = [1.0, 2.5]  # the bottom midside node pushed through the top edge
+    assert min_jacobians(m)["CPE8"][0] < 0
+    with pytest.raises(RuntimeError, match="folded CPE8"):
+        check_jacobians(m)
+    assert straighten_folded(m) == 1
+    assert min_jacobians(m)["CPE8"][0] == pytest.approx(1.0)
+    assert straighten_folded(m) == 0  # nothing left to repair
+
+
+def test_a_curved_but_valid_element_is_left_alone():
+    m = _square_and_triangle(2.0)
+    m.nodes[4] = [1.0, -0.3]  # bottom edge bulging outwards: still valid
+    assert min_jacobians(m)["CPE8"][0] > 0
+    assert straighten_folded(m) == 0
+    assert m.nodes[4].tolist() == [1.0, -0.3]
+
+
+def test_deck_writes_one_block_per_element_type_and_joins_them(tmp_path):
+    m = _square_and_triangle(2.0)
+    m.node_sets = {"BODY_HUB": np.array([1, 4]), "OTHER_HUB": np.array([9])}
+    text = write_deck(tmp_path / "d.inp", m, Material(), 1.0, [np.zeros((1, 2))], [],
+                      held="BODY", turned="OTHER").read_text()
+    assert "*ELEMENT, TYPE=CPE8, ELSET=BODY_CPE8\n1, 1, 2, 3, 4, 5, 6, 7, 8\n" in text
+    assert "*ELEMENT, TYPE=CPE6, ELSET=BODY_CPE6\n2, 2, 9, 3, 10, 11, 6\n" in text
+    assert "*ELSET, ELSET=BODY\nBODY_CPE8, BODY_CPE6\n" in text
