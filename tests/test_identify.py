@@ -1,24 +1,28 @@
 """compare and identify against an FE-format STE file (synthetic, so the answer is known)."""
 
-import csv
 import json
 
 import numpy as np
 import pytest
 
-from fuzzygear.fem.identify import identify, model_ste_um
+from fuzzygear.config import build_model
+from fuzzygear.fem.identify import identify, model_ste_um, share_differences
+from fuzzygear.model import static_ste
+from fuzzygear.output import write_fem_csv
 
 from .conftest import PAPER
 from .test_cli import run
 
 
-def write_fem_csv(folder, cycle, ste):
+def synthetic_fem(folder, case, cycle, shift_um):
+    """An FE-format result: the model's own STE shifted by ``shift_um`` and its pair forces."""
+    res = static_ste(build_model(case), cycle=cycle)
+    rows = [{"cycle_ratio": c, "ste_um": s + shift_um, "pairs_in_contact": int(n),
+             "pairs": [int(k) for k in res.teeth], "pair_force_N": list(f), "nodes": 0}
+            for c, s, n, f in zip(cycle, res.ste_um, res.pairs_in_contact, res.force,
+                                  strict=True)]
     folder.mkdir(parents=True, exist_ok=True)
-    with (folder / "fem_ste.csv").open("w", newline="") as fh:
-        w = csv.writer(fh)
-        w.writerow(["cycle_ratio", "ste_um", "pairs_in_contact"])
-        for c, s in zip(cycle, ste, strict=True):
-            w.writerow([c, s, -1])
+    write_fem_csv(rows, case.load.torque, folder / "fem_ste.csv")
 
 
 def test_identify_recovers_the_joint_stiffness(paper_case):
@@ -36,13 +40,22 @@ def test_identify_recovers_the_joint_stiffness(paper_case):
 
 def test_compare_and_identify_commands(tmp_path, paper_case):
     c = np.arange(8) / 8
-    fem = model_ste_um(paper_case, c) + 0.5  # a uniformly more compliant reference
-    write_fem_csv(tmp_path, c, fem)
+    synthetic_fem(tmp_path, paper_case, c, 0.5)  # a uniformly more compliant reference
     p = run("compare", PAPER, "--fem", tmp_path)
     assert p.returncode == 0, p.stderr
     d = json.loads((tmp_path / "compare.json").read_text())
-    assert d["mean"] == pytest.approx(-0.5) and d["rms"] == pytest.approx(0.5)
-    assert d["peak_to_peak"] == pytest.approx(0.0, abs=1e-9)
+    assert d["mean"] == pytest.approx(-0.5) and d["rms"] == pytest.approx(0.5, rel=1e-6)
+    assert d["peak_to_peak"] == pytest.approx(0.0, abs=1e-6)
+    assert d["load_share_rms"] < 1e-5  # the same shares, through the csv round trip
+    assert (tmp_path / "compare.png").exists()
     p = run("identify", PAPER, "--fem", tmp_path)
     assert p.returncode == 0 and "identified" in p.stdout
     assert run("compare", PAPER, "--fem", tmp_path / "missing").returncode == 2
+
+
+def test_share_differences_count_pairs_either_model_loads():
+    a = {0: np.array([0.5, 1.0, 0.0]), 1: np.array([0.5, 0.0, 0.0])}
+    b = {0: np.array([0.4, 1.0, 0.0]), 2: np.array([0.0, 0.0, 1.0])}
+    # loaded entries: pair 0 at c0 (0.1) and c1 (0), pair 1 at c0 (0.5), pair 2 at c2 (1.0)
+    expected = np.sqrt((0.1**2 + 0.0 + 0.5**2 + 1.0) / 4)
+    assert share_differences(a, b) == pytest.approx(expected)

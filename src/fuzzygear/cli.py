@@ -275,24 +275,35 @@ def compare(
 def _compare(config, fem_dir):
     import json
 
+    import matplotlib.pyplot as plt
+
     from . import plots
-    from .config import load_case
-    from .fem.identify import differences, model_ste_um
+    from .config import build_model, load_case
+    from .fem.identify import differences, share_differences
+    from .model import static_ste
+    from .output import read_shares
 
     case = load_case(config)
     c, fem_um, _ = _read_fem(fem_dir)
-    mod = model_ste_um(case, c)
-    d = differences(mod, fem_um)
-    ax = plots._axes(None)
-    ax.plot(c, mod, "o-", label="MUBOCO-PR")
+    res = static_ste(build_model(case), cycle=c)
+    mod_shares = {int(k): res.load_sharing[:, i] for i, k in enumerate(res.teeth)}
+    _, fem_shares = read_shares(Path(fem_dir) / "fem_ste.csv")
+    d = differences(res.ste_um, fem_um)
+    d["load_share_rms"] = share_differences(mod_shares, fem_shares)
+    fig, (ax, ax2) = plt.subplots(2, 1, figsize=(7, 7), layout="constrained")
+    ax.plot(c, res.ste_um, "o-", label="MUBOCO-PR")
     ax.plot(c, fem_um, "kx--", label="FEM (CalculiX)")
     ax.set_xlabel("mesh cycle ratio")
     ax.set_ylabel("STE (um)")
     ax.legend()
-    plots.save(ax, Path(fem_dir) / "compare.png")
+    plots.plot_shares_along_path(c, mod_shares, ax=ax2, label="MUBOCO-PR", marker="o")
+    plots.plot_shares_along_path(c, fem_shares, ax=ax2, label="FEM (CalculiX)", color="k",
+                                 marker="x", linestyle="--")
+    plots.save(fig, Path(fem_dir) / "compare.png")
     (Path(fem_dir) / "compare.json").write_text(json.dumps(d, indent=1))
     console.print(f"MUBOCO-PR - FEM: mean {d['mean']:+.4f} um, peak-to-peak "
-                  f"{d['peak_to_peak']:+.4f} um, RMS {d['rms']:.4f} um")
+                  f"{d['peak_to_peak']:+.4f} um, RMS {d['rms']:.4f} um; load share RMS "
+                  f"{d['load_share_rms']:.4f}")
     console.print(f"wrote {Path(fem_dir) / 'compare.png'} and {Path(fem_dir) / 'compare.json'}")
 
 

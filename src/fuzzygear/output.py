@@ -74,3 +74,14 @@ def write_dynamic_csv(result, path):
                         f"{result.omega2[i]:.9g}", f"{result.te[i] * 1e3:.8g}",
                         *(f"{v:.8g}" for v in result.force[i])])
     return path
+
+
+def read_shares(path):
+    """Load shares from an ``ste.csv`` or ``fem_ste.csv``: (cycle_ratio (N,), {pair k: (N,)})."""
+    import numpy as np
+
+    with Path(path).open() as fh:
+        rows = list(csv.DictReader(fh))
+    c = np.array([float(r["cycle_ratio"]) for r in rows])
+    ks = [int(name[len("share_pair_"):]) for name in rows[0] if name.startswith("share_pair_")]
+    return c, {k: np.array([float(r[f"share_pair_{k}"]) for r in rows]) for k in ks}

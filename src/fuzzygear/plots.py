@@ -45,6 +45,25 @@ def plot_load_sharing(result, ax=None):
     return ax
 
 
+def plot_shares_along_path(cycle_ratio, shares, ax=None, label="", **kw):
+    """Load share of a tooth pair against its roll position on the path of contact, in base
+    pitches from the theoretical start of contact (pair k at cycle ratio c is at c + k):
+    ``shares`` maps k to its share at each cycle ratio; pairs carrying nothing are left out."""
+    ax = _axes(ax)
+    x, y = [], []
+    for k, share in shares.items():
+        on = share > 0
+        x.append(np.asarray(cycle_ratio)[on] + k)
+        y.append(share[on])
+    x, y = np.concatenate(x), np.concatenate(y)
+    o = np.argsort(x)
+    ax.plot(x[o], y[o], label=label, **kw)
+    ax.set_xlabel("roll position on the path of contact (base pitches)")
+    ax.set_ylabel("load share of the pair")
+    ax.legend(loc="best")
+    return ax
+
+
 def plot_tooth(gear, ax=None, **kw):
     """Outline of one tooth in its own frame (mm)."""
     ax = _axes(ax, (5, 5))

@@ -29,6 +29,20 @@ def differences(model_um, fem_um):
             "rms": float(np.sqrt(np.mean(d**2)))}
 
 
+def share_differences(model_shares, fem_shares):
+    """RMS difference of the load shares (model - FE) over the pairs and positions where either
+    model loads the pair; shares given as {pair k: (N,) array} at the same cycle ratios."""
+    d = []
+    for k in set(model_shares) | set(fem_shares):
+        a, b = model_shares.get(k), fem_shares.get(k)
+        a = np.zeros_like(b) if a is None else a
+        b = np.zeros_like(a) if b is None else b
+        on = (a > 0) | (b > 0)
+        d.append((a - b)[on])
+    d = np.concatenate(d)
+    return float(np.sqrt(np.mean(d**2))) if d.size else 0.0
+
+
 @dataclass(frozen=True)
 class Identification:
     names: tuple

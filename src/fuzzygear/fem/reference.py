@@ -5,8 +5,10 @@ touching angle (TE = 0, teeth thinned by the backlash); the driver's hub is held
 gear's hub turned rigidly about its centre by a few prescribed angles (static steps, no NLGEOM,
 frictionless penalty contact). The held hub's reaction moment gives the torque of each step; the
 angle that transmits the config's torque, interpolated between the steps, gives
-``STE = rb2 * beta``. Each position keeps its deck, log and results in its own folder and a
-``result.json``; finished positions are reused.
+``STE = rb2 * beta``; each tooth pair's normal force (CalculiX's total contact force of the
+pair, interpolated the same way) gives the load sharing, and its point of application where on
+the line of action the pair touches. Each position keeps its deck, log and results in its own
+folder and a ``result.json``; finished positions are reused.
 """
 
 import json
