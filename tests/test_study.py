@@ -1,6 +1,7 @@
 """Fuzzy studies end to end: outputs, resume after kill -9, Dask, refusals, failures."""
 
 import os
+import re
 import signal
 import sqlite3
 import subprocess
@@ -202,3 +203,36 @@ def test_study_with_the_dynamic_solver(tmp_path):
     b = run_study(load_study(dyn), tmp_path / "d", outputs=False).result
     assert b.n_evaluations == a.n_evaluations == 5
     assert np.allclose(b.lower, a.lower, rtol=1e-3) and np.allclose(b.upper, a.upper, rtol=1e-3)
+
+
+def _fe_memberships(html):
+    section = html[html.index("<h2>FE reference"):]
+    section = section[:section.index("</table>")]
+    rows = re.findall(r"<tr>(.*?)</tr>", section)[1:]
+    return [float(re.findall(r"<td>(.*?)</td>", r)[-1]) for r in rows]
+
+
+def test_fem_reference_against_the_fuzzy_ste(tmp_path):
+    from .test_identify import synthetic_fem
+
+    cfg = small_study(tmp_path)
+    study = load_study(cfg)
+    c = np.arange(16) / 16
+    # the modal curve itself lies in the core; shifted up by 0.3 um (the upper half-support is
+    # about 0.85 um) it is inside the support but off the core; shifted by 5 um it is outside
+    memberships = []
+    for shift in (0.0, 0.3, 5.0):
+        synthetic_fem(tmp_path / f"fem{shift}", study.case, c, shift)
+        p = cli("study", cfg, "--out", tmp_path / f"out{shift}", "--workers", "1", "--quiet",
+                "--fem", tmp_path / f"fem{shift}")
+        assert p.returncode == 0, p.stderr
+        memberships.append(_fe_memberships((tmp_path / f"out{shift}" / "report.html").read_text()))
+    assert memberships[0] == pytest.approx([1.0] * len(study.study.report_positions), abs=1e-3)
+    assert all(0.0 < m < 1.0 for m in memberships[1])
+    assert memberships[2] == [0.0] * len(study.study.report_positions)
+    # an FE reference computed at another torque is refused
+    other = cfg.read_text().replace("torque = 1.0e5", "torque = 2.0e5")
+    (tmp_path / "other.toml").write_text(other)
+    p = cli("study", tmp_path / "other.toml", "--out", tmp_path / "o2", "--fem",
+            tmp_path / "fem0.0")
+    assert p.returncode == 2 and "torque" in p.stderr

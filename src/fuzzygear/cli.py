@@ -136,6 +136,9 @@ def study(
     quiet: Annotated[bool, typer.Option("--quiet", help="plain progress lines, no bar")] = False,
     new: Annotated[bool, typer.Option("--new", help="start a new study in --out, keeping the "
                                       "old run log as .bak")] = False,
+    fem_dir: Annotated[Path | None, typer.Option(
+        "--fem", help="folder of a `fuzzygear fem` run, drawn over the runs (Fig 5) and "
+        "reported against the fuzzy STE")] = None,
 ):
     """Run or resume a fuzzy study (transformation method over MUBOCO-PR STE curves)."""
     if workers is not None and scheduler:
@@ -143,7 +146,7 @@ def study(
     if plan:
         _guard(_plan, config, out, workers)
     else:
-        _guard(_study, config, out, workers, scheduler, quiet, new)
+        _guard(_study, config, out, workers, scheduler, quiet, new, fem_dir)
 
 
 def _plan(config, out, workers):
@@ -179,7 +182,7 @@ def _plan(config, out, workers):
                   f"{todo * per / n:.1f} s on {n} workers (plus start-up, figures and report)")
 
 
-def _study(config, out, workers, scheduler, quiet, new):
+def _study(config, out, workers, scheduler, quiet, new, fem_dir):
     import sys as _sys
 
     import numpy as np
@@ -191,9 +194,10 @@ def _study(config, out, workers, scheduler, quiet, new):
 
     cfg = load_study(config)
     text = Path(config).read_text()
+    fem = _read_fem(fem_dir, cfg.load.torque)[:2] if fem_dir else None
     with study_executor(workers, scheduler) as (ex, where):
         _sys.stderr.write(f"running on {where}\n")
-        oc = run_study(cfg, out, ex, where, quiet=quiet, new=new, config_text=text)
+        oc = run_study(cfg, out, ex, where, quiet=quiet, new=new, config_text=text, fem=fem)
     res = oc.result
     console.print(f"{res.n_evaluations} distinct evaluations: {oc.evaluated_now} run now, "
                   f"{oc.reused} reused from the run log, {len(res.failures)} failed; "
@@ -254,12 +258,22 @@ def _fem(config, out, positions, jobs):
     console.print(f"wrote {out / 'fem_ste.csv'}; decks and results under {out}/pos_*")
 
 
-def _read_fem(fem_dir):
+def _read_fem(fem_dir, torque=None):
+    """(cycle_ratio, ste_um, pairs_in_contact) of a ``fuzzygear fem`` folder; refused when it
+    was computed at a torque other than ``torque`` (N mm)."""
+    import csv
+
     from .output import read_ste_csv
 
     path = Path(fem_dir) / "fem_ste.csv"
     if not path.is_file():
         raise InputError("--fem", f"{path} not found: run `fuzzygear fem` first")
+    if torque is not None:
+        with path.open() as fh:
+            t = {float(r["torque_Nmm"]) for r in csv.DictReader(fh)}
+        if t != {float(torque)}:
+            raise InputError("--fem", f"{path} is at torque {sorted(t)} N mm, the config's is "
+                             f"{torque:g} N mm: rerun `fuzzygear fem` with this config")
     return read_ste_csv(path)
 
 
@@ -284,7 +298,7 @@ def _compare(config, fem_dir):
     from .output import read_shares
 
     case = load_case(config)
-    c, fem_um, _ = _read_fem(fem_dir)
+    c, fem_um, _ = _read_fem(fem_dir, case.load.torque)
     res = static_ste(build_model(case), cycle=c)
     mod_shares = {int(k): res.load_sharing[:, i] for i, k in enumerate(res.teeth)}
     _, fem_shares = read_shares(Path(fem_dir) / "fem_ste.csv")
@@ -323,7 +337,7 @@ def _identify(config, fem_dir, with_k_con, with_joint):
     from .fem.identify import identify as fit
 
     case = load_case(config)
-    c, fem_um, _ = _read_fem(fem_dir)
+    c, fem_um, _ = _read_fem(fem_dir, case.load.torque)
     which = ("k_phi",) + (("k_con",) if with_k_con else ()) + (("joint",) if with_joint else ())
     res = fit(case, c, fem_um, which)
     for p in res.names:

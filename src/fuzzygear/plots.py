@@ -102,8 +102,8 @@ def plot_runs(res, cycle_ratio, ax=None, fem=None):
         segs = np.stack([np.broadcast_to(c, y.shape), y], axis=-1)
         ax.add_collection(LineCollection(segs, colors=_grey(mu), linewidths=0.6,
                                          label=f"mu = {mu:.2f}"))
-    if fem is not None:
-        ax.plot(fem[0], fem[1], "k-x", label="FEM")
+    if fem is not None:  # periodic, closed at c = 1 like the runs
+        ax.plot(np.append(fem[0], 1.0), np.append(fem[1], fem[1][0]), "k-x", label="FEM")
     ax.autoscale()
     ax.set_xlim(0, 1)
     ax.set_xlabel("mesh cycle ratio")

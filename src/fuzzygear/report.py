@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from .config import build_model
+from .fuzzy import PiecewiseLinearFuzzyNumber
 from .plots import membership_at
 
 
@@ -26,6 +27,23 @@ def _table(header, rows):
 def _at(values, cycle_ratio, at):
     c = np.append(cycle_ratio, 1.0)
     return float(np.interp(at % 1.0, c, np.append(values, values[0])))
+
+
+def _fem_section(res, c, fem, positions):
+    """The FE reference against the fuzzy STE: its value at each report position (periodic
+    interpolation of the FE curve), the fuzzy support and core, and the membership of the FE
+    value in the fuzzy STE (0: outside the support)."""
+    rows = []
+    for at in positions:
+        lo, up = membership_at(res, c, at)
+        fe = _at(fem[1], fem[0], at)
+        mu = float(PiecewiseLinearFuzzyNumber(res.mu, lo, up).membership(fe))
+        rows.append([f"{at:g}", f"{fe:.4f}", f"[{lo[0]:.4f}, {up[0]:.4f}]",
+                     f"[{lo[-1]:.4f}, {up[-1]:.4f}]", f"{mu:.3f}"])
+    return ("<h2>FE reference</h2><p>The FE STE (black in Fig 5) against the fuzzy STE: the "
+            "membership of the FE value, 0 where it lies outside the support.</p>"
+            + _table(["cycle ratio", "FE STE (um)", "support (um)", "core (um)",
+                      "membership of the FE value"], rows))
 
 
 def write_report(outcome, cfg, path, config_text=""):
@@ -71,6 +89,8 @@ def write_report(outcome, cfg, path, config_text=""):
         parts.append(_table(["mu", "lower", "upper"],
                             [[f"{m:.3f}", f"{a:.4f}", f"{b:.4f}"]
                              for m, a, b in zip(res.mu, lo, up, strict=True)]))
+    if outcome.fem is not None:
+        parts.append(_fem_section(res, c, outcome.fem, cfg.study.report_positions))
     parts.append("<h2>Influence</h2><p><b>paper</b>: Eqs 7-9 of the reference paper; their "
                  "derivatives carry the parameters' units, so the ratios depend on the units. "
                  "<b>Hanss</b>: degrees of influence, normalised by the parameters' interval "

@@ -26,6 +26,7 @@ class StudyOutcome:
     model_wall_s: float
     where: str
     files: dict
+    fem: tuple | None = None  # FE reference (cycle_ratio, ste_um), shown with the results
 
 
 def make_plan(cfg: StudyConfig):
@@ -44,12 +45,15 @@ def _todo(plan, log, max_attempts=2):
 
 
 def run_study(cfg: StudyConfig, out, executor=None, where="in-process", quiet=True,
-              new=False, config_text="", outputs=True, model=None) -> StudyOutcome:
+              new=False, config_text="", outputs=True, model=None,
+              fem=None) -> StudyOutcome:
     """Run (or resume) the study of ``cfg`` into folder ``out``.
 
     Every finished evaluation is committed to ``out/runlog.sqlite`` as it arrives; a rerun
     evaluates only what is missing, and a failed evaluation is retried once. ``model``
-    replaces the STE model (any picklable callable of the fuzzy parameters' paths).
+    replaces the STE model (any picklable callable of the fuzzy parameters' paths); ``fem``
+    (cycle_ratio, ste_um) is an FE reference drawn in Fig 5 and set against the fuzzy STE in
+    the report.
     """
     t0 = time.perf_counter()
     out = Path(out)
@@ -95,7 +99,7 @@ def run_study(cfg: StudyConfig, out, executor=None, where="in-process", quiet=Tr
     outcome = StudyOutcome(
         result=res, cycle_ratio=ste.cycle_ratio(), evaluated_now=evaluated, reused=reused,
         retried=retried, wall_s=0.0,
-        model_wall_s=sum(s["wall_s"] for s in stats.values()), where=where, files={},
+        model_wall_s=sum(s["wall_s"] for s in stats.values()), where=where, files={}, fem=fem,
     )
     if outputs:
         from .export import write_dataset
@@ -116,7 +120,7 @@ def write_figures(outcome, cfg, out):
     res, c = outcome.result, outcome.cycle_ratio
     files = {}
     files["runs"] = out / "fig5_runs.png"
-    plots.save(plots.plot_runs(res, c), files["runs"])
+    plots.save(plots.plot_runs(res, c, fem=outcome.fem), files["runs"])
     files["fuzzy"] = out / "fig6_fuzzy_ste.png"
     plots.save(plots.figure_fuzzy_ste(res, c, cfg.study.membership_at), files["fuzzy"])
     files["influence_levels"] = out / "fig7_influence_levels.png"
