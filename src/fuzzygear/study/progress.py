@@ -6,13 +6,16 @@ import time
 
 
 class Progress:
-    """done/total, rate and time left."""
+    """done/total, rate and time left. The rate is counted from the first finished batch on,
+    once a second one has come: the first carries the workers' start-up (JIT loading) and would
+    over-state the time left."""
 
     def __init__(self, total: int, done: int = 0, quiet: bool = False, stream=None):
         self.total, self.done, self.start_done = total, done, done
         self.stream = stream or sys.stderr
         self.t0 = time.perf_counter()
         self.last = 0.0
+        self.first = None  # (time, done) at the first finished batch
         self.bar = None
         if not quiet and self.stream.isatty():
             from rich.progress import BarColumn, MofNCompleteColumn, TextColumn, TimeRemainingColumn
@@ -25,11 +28,16 @@ class Progress:
             self.bar.start()
 
     def rate(self):
-        dt = time.perf_counter() - self.t0
+        now = time.perf_counter()
+        if self.first is not None and self.done > self.first[1] and now > self.first[0]:
+            return (self.done - self.first[1]) / (now - self.first[0])
+        dt = now - self.t0
         return (self.done - self.start_done) / dt if dt > 0 else 0.0
 
     def advance(self, n: int):
         self.done += n
+        if self.first is None:
+            self.first = (time.perf_counter(), self.done)
         r = self.rate()
         if self.bar is not None:
             self.bar.update(self.task, completed=self.done, rate=f"{r:.1f}/s")
