@@ -236,3 +236,19 @@ def test_fem_reference_against_the_fuzzy_ste(tmp_path):
     p = cli("study", tmp_path / "other.toml", "--out", tmp_path / "o2", "--fem",
             tmp_path / "fem0.0")
     assert p.returncode == 2 and "torque" in p.stderr
+
+
+def test_an_unset_optional_value_can_be_fuzzy(tmp_path):
+    # the pinion's own tip diameter is unset (it inherits geometry.tip_diameter = 156 mm)
+    extra = ('\n[fuzzy.parameters."geometry.pinion.tip_diameter"]\n'
+             'values = [155.6, 156.0, 156.4]\n')
+    study = load_study(small_study(tmp_path, extra=extra))
+    assert "geometry.pinion.tip_diameter" in study.fuzzy_numbers()
+    model = SteModel.from_case(study.case)
+    crisp = model()
+    modal = model(**{"geometry.pinion.tip_diameter": 156.0})
+    assert np.allclose(modal, crisp, rtol=0, atol=1e-12)  # the inherited value, made explicit
+    # a longer pinion tooth raises the contact ratio: less of the cycle on one pair, lower mean
+    longer = model(**{"geometry.pinion.tip_diameter": 156.4})
+    assert longer.mean() < crisp.mean()
+    assert (longer > 3.0).sum() < (crisp > 3.0).sum()  # positions near the single-pair peak

@@ -7,7 +7,7 @@ dotted paths (``model.tooth.k_phi``, ``geometry.backlash``), which the fuzzy stu
 
 import tomllib
 from pathlib import Path
-from typing import Literal
+from typing import Literal, get_args
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
@@ -182,16 +182,24 @@ def read_toml(path) -> dict:
         raise InputError(str(path), f"not valid TOML ({exc})") from None
 
 
-def leaf_paths(cfg: BaseModel, prefix="") -> dict:
-    """All numeric leaves of a config as {dotted path: value}."""
+def leaf_paths(cfg: BaseModel, prefix="", unset=False) -> dict:
+    """All numeric leaves of a config as {dotted path: value}; with ``unset``, also the real
+    fields left unset ({path: None}, e.g. a per-gear ``tip_diameter`` that inherits the shared
+    one), which a value may still be given to."""
     out = {}
     for name, value in cfg:
         path = f"{prefix}{name}"
         if isinstance(value, BaseModel):
-            out.update(leaf_paths(value, path + "."))
+            out.update(leaf_paths(value, path + ".", unset))
         elif isinstance(value, int | float) and not isinstance(value, bool):
             out[path] = value
+        elif value is None and unset and _takes_float(type(cfg).model_fields[name].annotation):
+            out[path] = None
     return out
+
+
+def _takes_float(annotation) -> bool:
+    return annotation is float or float in get_args(annotation)
 
 
 def _gear(geo: GeometrySection, side: str, teeth_default) -> Gear:

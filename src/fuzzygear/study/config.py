@@ -103,7 +103,7 @@ def load_study(path) -> StudyConfig:
         raise InputError("fuzzy", "missing: a study needs a [fuzzy] section with parameters")
     cfg = validate(StudyConfig, data)
     case = cfg.case
-    leaves = leaf_paths(case)
+    leaves = leaf_paths(case, unset=True)
     numbers = {}
     for path, fp in cfg.fuzzy.parameters.items():
         field = f"fuzzy.parameters.{path}"
