@@ -106,3 +106,25 @@ def test_hertz_line_contact_with_the_same_machinery(tmp_path):
     # CalculiX's nodal pressures carry the reaction force and follow the ellipse
     assert r.force_pressure == pytest.approx(r.force, rel=0.01)
     assert r.profile_rms < 0.05
+
+
+def test_unequal_pair_position(paper_case, tmp_path):
+    """z 31/50: the tooth numbering, placement and contact surfaces hold for unequal gears."""
+    from fuzzygear.config import build_model, fem_settings
+    from fuzzygear.fem.reference import solve_position
+    from fuzzygear.model import static_ste
+
+    case = paper_case.with_values({**COARSE, "geometry.pinion.teeth": 31,
+                                   "geometry.centre_distance": 121.5,
+                                   "geometry.pinion.tip_diameter": 99.0,
+                                   "geometry.pinion.root_diameter": 84.0})
+    model = build_model(case)
+    settings, material = fem_settings(case)
+    res = solve_position(model, material, settings, 0.3, tmp_path / "p")
+    pair = model.pair
+    assert res["pairs_in_contact"] == 2
+    assert sum(res["pair_force_N"]) == pytest.approx(model.torque / pair.gear.base_radius,
+                                                     rel=0.01)
+    pts = np.array([p for p in res["pair_point_mm"] if p is not None])
+    assert np.linalg.norm(pts[1] - pts[0]) == pytest.approx(pair.base_pitch, rel=0.005)
+    assert res["ste_um"] > static_ste(model, cycle=[0.3]).ste_um[0]
