@@ -3,6 +3,7 @@
 The full curve and the mesh-convergence study are documented commands (README), not CI steps.
 """
 
+import re
 import shutil
 
 import numpy as np
@@ -128,3 +129,45 @@ def test_unequal_pair_position(paper_case, tmp_path):
     pts = np.array([p for p in res["pair_point_mm"] if p is not None])
     assert np.linalg.norm(pts[1] - pts[0]) == pytest.approx(pair.base_pitch, rel=0.005)
     assert res["ste_um"] > static_ste(model, cycle=[0.3]).ste_um[0]
+
+
+def test_failed_position_is_recorded_and_retried(tmp_path):
+    """A position whose CalculiX run fails is left out of fem_ste.csv with its error, the other
+    positions go on, and the same command run again computes only the failed one."""
+    import csv
+    import os
+    import subprocess
+    import sys
+
+    from .conftest import PAPER
+
+    text = PAPER.read_text()
+    coarsest = {**COARSE, "fem.contact_size": 0.3, "fem.zone_size": 1.5}  # bookkeeping only
+    for key, value in coarsest.items():
+        name = key.split(".")[1]
+        text = re.sub(rf"^{name} = \S+", f"{name} = {value}", text, flags=re.M)
+    cfg = tmp_path / "case.toml"
+    cfg.write_text(text)
+    fake = tmp_path / "ccx"
+    fake.write_text(f'#!/bin/sh\ncase "$PWD" in *pos_001*) echo "*ERROR in fake"; exit 3;; esac\n'
+                    f'exec {shutil.which("ccx")} "$@"\n')
+    fake.chmod(0o755)
+    out = tmp_path / "fem"
+
+    def fem(ccx):
+        return subprocess.run([sys.executable, "-m", "fuzzygear.cli", "fem", str(cfg), "--out",
+                               str(out), "--positions", "2"], capture_output=True, text=True,
+                              env=dict(os.environ, FUZZYGEAR_CCX=ccx), timeout=600)
+
+    p = fem(str(fake))
+    assert p.returncode == 0, p.stderr
+    assert "1 positions failed" in p.stdout
+    assert "ccx failed" in (out / "pos_001_0.5000" / "error.txt").read_text()
+    rows = list(csv.DictReader((out / "fem_ste.csv").open()))
+    assert [float(r["cycle_ratio"]) for r in rows] == [0.0]
+    first = (out / "pos_000_0.0000" / "result.json").stat().st_mtime_ns
+    p = fem(shutil.which("ccx"))
+    assert p.returncode == 0 and "positions failed" not in p.stdout, p.stdout
+    assert len(list(csv.DictReader((out / "fem_ste.csv").open()))) == 2
+    assert (out / "pos_000_0.0000" / "result.json").stat().st_mtime_ns == first  # reused
+    assert not (out / "pos_001_0.5000" / "error.txt").exists()

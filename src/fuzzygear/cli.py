@@ -247,15 +247,23 @@ def _fem(config, out, positions, jobs):
     model = build_model(case)
     cycles = np.arange(n) / n
     t = time.perf_counter()
-    rows = fem_ste(model, material, settings, cycles, out, jobs)
+    results = fem_ste(model, material, settings, cycles, out, jobs)
     wall = time.perf_counter() - t
-    out.mkdir(parents=True, exist_ok=True)
+    rows = [r for r in results if "error" not in r]
+    failed = [r for r in results if "error" in r]
+    for r in failed:
+        console.print(f"position {r['cycle_ratio']:.4f} failed: {r['error']}")
+    if not rows:
+        raise RuntimeError(f"every position failed (errors in {out}/pos_*/error.txt)")
     write_fem_csv(rows, case.load.torque, out / "fem_ste.csv")
     s = np.array([r["ste_um"] for r in rows])
-    console.print(f"FE STE over {n} positions: mean {s.mean():.4f} um, peak-to-peak "
-                  f"{np.ptp(s):.4f} um, min {s.min():.4f}, max {s.max():.4f} "
+    console.print(f"FE STE over {len(rows)} of {n} positions: mean {s.mean():.4f} um, "
+                  f"peak-to-peak {np.ptp(s):.4f} um, min {s.min():.4f}, max {s.max():.4f} "
                   f"({rows[0]['nodes']} nodes at the first position, {wall:.0f} s)")
     console.print(f"wrote {out / 'fem_ste.csv'}; decks and results under {out}/pos_*")
+    if failed:
+        console.print(f"{len(failed)} positions failed and are left out of fem_ste.csv "
+                      "(errors in their error.txt); run the same command again to retry them")
 
 
 def _read_fem(fem_dir, torque=None):

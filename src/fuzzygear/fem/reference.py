@@ -12,6 +12,7 @@ folder and a ``result.json``; finished positions are reused.
 """
 
 import json
+import subprocess
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -129,15 +130,27 @@ def interpolate_angle(betas, moments, target):
 
 
 def _job(args):
-    return solve_position(*args)
+    """One position; a failure (mesh, CalculiX, results) is recorded in the position's
+    ``error.txt`` and returned as {"cycle_ratio", "error"}, not raised: the others go on."""
+    folder = args[-1]
+    try:
+        res = solve_position(*args)
+    except (RuntimeError, OSError, ValueError, subprocess.SubprocessError) as exc:
+        folder.mkdir(parents=True, exist_ok=True)
+        msg = f"{type(exc).__name__}: {exc}"
+        (folder / "error.txt").write_text(msg + "\n")
+        return {"cycle_ratio": args[3], "error": msg}
+    (folder / "error.txt").unlink(missing_ok=True)
+    return res
 
 
 def fem_ste(model, material, settings, cycles, out, jobs=1):
-    """FE STE at each cycle ratio, ``jobs`` positions at a time; returns the result dicts."""
+    """FE STE at each cycle ratio, ``jobs`` positions at a time; returns one dict per position:
+    its result, or {"cycle_ratio", "error"} where it failed (rerun to retry those)."""
     out = Path(out)
     args = [(model, material, settings, float(c), out / f"pos_{i:03d}_{c:.4f}")
             for i, c in enumerate(cycles)]
     if jobs <= 1:
-        return [solve_position(*a) for a in args]
+        return [_job(a) for a in args]
     with ProcessPoolExecutor(jobs) as ex:
         return list(ex.map(_job, args))
