@@ -36,6 +36,8 @@ def test_a_folded_element_is_refused_then_straightened():
     assert min_jacobians(m)["CPE8"][0] < 0
     with pytest.raises(RuntimeError, match="folded CPE8"):
         check_jacobians(m)
+    assert straighten_folded(m, keep=(np.array([0.0, 0.0]), 0.5)) == 0  # a kept element
+    assert min_jacobians(m)["CPE8"][0] < 0
     assert straighten_folded(m) == 1
     assert min_jacobians(m)["CPE8"][0] == pytest.approx(1.0)
     assert straighten_folded(m) == 0  # nothing left to repair

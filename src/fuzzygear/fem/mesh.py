@@ -174,7 +174,7 @@ def gear_pair_mesh(bodies, contact_points, sizes: MeshSizes, bore_radius, zone_c
             gmsh.option.setNumber(opt, val)
         gmsh.model.mesh.generate(2)
         mesh = _collect(gmsh, surf, hubs, flank_curves)
-        straighten_folded(mesh)
+        straighten_folded(mesh, keep=(np.asarray(zone_centre), sizes.zone_radius))
         check_jacobians(mesh)
         return mesh
     finally:
@@ -216,20 +216,24 @@ def min_jacobians(mesh):
     return out
 
 
-def straighten_folded(mesh):
+def straighten_folded(mesh, keep=None):
     """Put the midside nodes of folded elements back on their straight edges (in place).
 
     A coarse quadratic element on a tight concave curve (a far tooth's root fillet) folds when
     its midside node is put on the curve; on the chord it is valid, at a geometric error of
-    ``h^2 / (8 rho)`` on a boundary that carries no contact. Returns the number repaired."""
+    ``h^2 / (8 rho)`` on a boundary that carries no contact. ``keep`` = (point, radius): elements
+    with a corner within it are never changed (the loaded teeth; a folded element there is left
+    for ``check_jacobians`` to refuse). Returns the number repaired."""
     n = 0
     for kind, det in min_jacobians(mesh).items():
         conn = mesh.elements[kind][1]
         nc = CORNERS[kind]
         for row in conn[det <= 0]:
+            corners = mesh.nodes[row[:nc] - 1]
+            if keep is not None and np.min(np.linalg.norm(corners - keep[0], axis=1)) < keep[1]:
+                continue
             for i in range(nc):
-                a, b = mesh.nodes[row[i] - 1], mesh.nodes[row[(i + 1) % nc] - 1]
-                mesh.nodes[row[nc + i] - 1] = 0.5 * (a + b)
+                mesh.nodes[row[nc + i] - 1] = 0.5 * (corners[i] + corners[(i + 1) % nc])
             n += 1
     return n
 
