@@ -59,3 +59,21 @@ def test_deck_writes_one_block_per_element_type_and_joins_them(tmp_path):
     assert "*ELEMENT, TYPE=CPE8, ELSET=BODY_CPE8\n1, 1, 2, 3, 4, 5, 6, 7, 8\n" in text
     assert "*ELEMENT, TYPE=CPE6, ELSET=BODY_CPE6\n2, 2, 9, 3, 10, 11, 6\n" in text
     assert "*ELSET, ELSET=BODY\nBODY_CPE8, BODY_CPE6\n" in text
+
+
+def test_a_position_is_reused_only_for_the_same_inputs(paper_case):
+    from fuzzygear.config import build_model, fem_settings
+    from fuzzygear.fem.reference import position_key
+
+    def key(values, c=0.4):
+        case = paper_case.with_values(values)
+        settings, material = fem_settings(case)
+        return position_key(build_model(case), material, settings, c)
+
+    base = key({})
+    assert key({}) == base
+    assert key({}, c=0.45) != base
+    for change in ({"load.torque": 2e5}, {"fem.contact_size": 0.05}, {"material.E": 2e5},
+                   {"geometry.backlash": 0.1}, {"fem.bore_radius": 25.0}):
+        assert key(change) != base, change
+    assert key({"model.tooth.k_phi": 9e6}) == base  # the MUBOCO-PR laws do not enter the FE

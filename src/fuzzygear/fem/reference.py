@@ -8,9 +8,11 @@ angle that transmits the config's torque, interpolated between the steps, gives
 ``STE = rb2 * beta``; each tooth pair's normal force (CalculiX's total contact force of the
 pair, interpolated the same way) gives the load sharing, and its point of application where on
 the line of action the pair touches. Each position keeps its deck, log and results in its own
-folder and a ``result.json``; finished positions are reused.
+folder and a ``result.json``; a finished position is reused when its gear pair, torque,
+material, FE settings and cycle ratio are those asked for, and recomputed otherwise.
 """
 
+import hashlib
 import json
 import subprocess
 from concurrent.futures import ProcessPoolExecutor
@@ -23,6 +25,8 @@ from ..model import MubocoPR, static_ste
 from .deck import Material, rotation_steps, write_deck
 from .mesh import MeshSizes, gear_pair_mesh
 from .run import hub_moment, read_contact_forces, read_reactions, run_ccx
+
+RESULT_FORMAT = 2  # result.json layout; older results are recomputed
 
 
 @dataclass(frozen=True)
@@ -69,8 +73,11 @@ def solve_position(model: MubocoPR, material: Material, settings: FemSettings, c
     """FE transmission error at cycle ratio ``c``; results are kept in ``folder``."""
     folder = Path(folder)
     done = folder / "result.json"
+    key = position_key(model, material, settings, c)
     if done.exists():
-        return json.loads(done.read_text())
+        res = json.loads(done.read_text())
+        if res.get("key") == key:
+            return res  # computed for this gear pair, load, material, mesh and position
     folder.mkdir(parents=True, exist_ok=True)
     p = model.mesh_pair
     bodies, pts, teeth, pitch, ks = position_layout(model, c)
@@ -83,12 +90,12 @@ def solve_position(model: MubocoPR, material: Material, settings: FemSettings, c
     deck = write_deck(folder / "pair.inp", mesh, material, b, steps,
                       list(zip(*teeth, strict=True)), settings.penalty)
     dat = run_ccx(deck, settings.threads)
-    steps = read_reactions(dat)
-    if len(steps) != len(betas):
-        raise RuntimeError(f"{dat}: {len(steps)} result steps for {len(betas)} load steps")
-    moments = [hub_moment(r, mesh.nodes, (0.0, 0.0)) for r in steps]
+    reactions = read_reactions(dat)
+    if len(reactions) != len(betas):
+        raise RuntimeError(f"{dat}: {len(reactions)} result steps for {len(betas)} load steps")
+    moments = [hub_moment(r, mesh.nodes, (0.0, 0.0)) for r in reactions]
     forces, points = _pair_forces(read_contact_forces(dat), teeth[0])
-    resultants = [np.sum(np.array(list(r.values())), axis=0).tolist() for r in steps]
+    resultants = [np.sum(np.array(list(r.values())), axis=0).tolist() for r in reactions]
     target = model.torque * p.pinion.base_radius / p.gear.base_radius
     beta, (i, j) = interpolate_angle(betas, moments, target)
     w = (beta - betas[i]) / (betas[j] - betas[i])  # linear in the rotation, as the torque
@@ -101,9 +108,17 @@ def solve_position(model: MubocoPR, material: Material, settings: FemSettings, c
            "pair_point_mm": points[j],
            "pairs_in_contact": int(sum(f > 0.01 * total for f in pair_force)),
            "nodes": mesh.n_nodes, "elements": mesh.n_elements,
-           "settings": asdict(settings)}
+           "settings": asdict(settings), "key": key}
     done.write_text(json.dumps(res, indent=1))
     return res
+
+
+def position_key(model: MubocoPR, material, settings, c):
+    """What a position's result depends on: the gear pair (outlines, centre distance), the
+    torque, the material, the FE settings and the cycle ratio (a hash)."""
+    data = json.dumps([repr(model.mesh_pair), model.torque, asdict(material), asdict(settings),
+                       float(c), RESULT_FORMAT])
+    return hashlib.sha256(data.encode()).hexdigest()[:16]
 
 
 def _pair_forces(steps, teeth):
