@@ -59,3 +59,16 @@ def test_share_differences_count_pairs_either_model_loads():
     # loaded entries: pair 0 at c0 (0.1) and c1 (0), pair 1 at c0 (0.5), pair 2 at c2 (1.0)
     expected = np.sqrt((0.1**2 + 0.0 + 0.5**2 + 1.0) / 4)
     assert share_differences(a, b) == pytest.approx(expected)
+
+
+def test_compare_without_fe_load_shares(tmp_path, paper_case):
+    """A hand-written fem_ste.csv with STE only (no pair forces) is compared on the STE."""
+    c = np.arange(8) / 8
+    ste = model_ste_um(paper_case, c) + 0.25
+    lines = ["cycle_ratio,ste_um,pairs_in_contact,torque_Nmm"]
+    lines += [f"{x},{s},-1,{paper_case.load.torque}" for x, s in zip(c, ste, strict=True)]
+    (tmp_path / "fem_ste.csv").write_text("\n".join(lines) + "\n")
+    p = run("compare", PAPER, "--fem", tmp_path)
+    assert p.returncode == 0, p.stderr
+    d = json.loads((tmp_path / "compare.json").read_text())
+    assert d["mean"] == pytest.approx(-0.25) and d["load_share_rms"] is None

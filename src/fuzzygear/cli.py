@@ -277,9 +277,9 @@ def _read_fem(fem_dir, torque=None):
     if not path.is_file():
         raise InputError("--fem", f"{path} not found: run `fuzzygear fem` first")
     if torque is not None:
-        with path.open() as fh:
-            t = {float(r["torque_Nmm"]) for r in csv.DictReader(fh)}
-        if t != {float(torque)}:
+        with path.open() as fh:  # a file without the column (written by hand) is not checked
+            t = {float(r["torque_Nmm"]) for r in csv.DictReader(fh) if r.get("torque_Nmm")}
+        if t and t != {float(torque)}:
             raise InputError("--fem", f"{path} is at torque {sorted(t)} N mm, the config's is "
                              f"{torque:g} N mm: rerun `fuzzygear fem` with this config")
     return read_ste_csv(path)
@@ -311,7 +311,8 @@ def _compare(config, fem_dir):
     mod_shares = {int(k): res.load_sharing[:, i] for i, k in enumerate(res.teeth)}
     _, fem_shares = read_shares(Path(fem_dir) / "fem_ste.csv")
     d = differences(res.ste_um, fem_um)
-    d["load_share_rms"] = share_differences(mod_shares, fem_shares)
+    # a fem_ste.csv without pair forces (written by hand, or by an older version) has no shares
+    d["load_share_rms"] = share_differences(mod_shares, fem_shares) if fem_shares else None
     fig, (ax, ax2) = plt.subplots(2, 1, figsize=(7, 7), layout="constrained")
     ax.plot(c, res.ste_um, "o-", label="MUBOCO-PR")
     ax.plot(c, fem_um, "kx--", label="FEM (CalculiX)")
@@ -323,9 +324,10 @@ def _compare(config, fem_dir):
                                  marker="x", linestyle="--")
     plots.save(fig, Path(fem_dir) / "compare.png")
     (Path(fem_dir) / "compare.json").write_text(json.dumps(d, indent=1))
+    shares = (f"load share RMS {d['load_share_rms']:.4f}" if fem_shares
+              else "no FE load shares in the file")
     console.print(f"MUBOCO-PR - FEM: mean {d['mean']:+.4f} um, peak-to-peak "
-                  f"{d['peak_to_peak']:+.4f} um, RMS {d['rms']:.4f} um; load share RMS "
-                  f"{d['load_share_rms']:.4f}")
+                  f"{d['peak_to_peak']:+.4f} um, RMS {d['rms']:.4f} um; {shares}")
     console.print(f"wrote {Path(fem_dir) / 'compare.png'} and {Path(fem_dir) / 'compare.json'}")
 
 

@@ -55,6 +55,8 @@ def plot_shares_along_path(cycle_ratio, shares, ax=None, label="", **kw):
         on = share > 0
         x.append(np.asarray(cycle_ratio)[on] + k)
         y.append(share[on])
+    if not x:
+        return ax
     x, y = np.concatenate(x), np.concatenate(y)
     o = np.argsort(x)
     ax.plot(x[o], y[o], label=label, **kw)
