@@ -37,14 +37,13 @@ def _fem_section(res, c, fem, positions):
     for at in positions:
         lo, up = membership_at(res, c, at)
         fe = _at(fem[1], fem[0], at)
-        try:
-            mu = f"{float(PiecewiseLinearFuzzyNumber(res.mu, lo, up).membership(fe)):.3f}"
-        except ValueError:  # levels left incomplete by failed evaluations
-            mu = "n/a (incomplete levels)"
+        mu = float(PiecewiseLinearFuzzyNumber(res.mu, lo, up).membership(fe))
         rows.append([f"{at:g}", f"{fe:.4f}", f"[{lo[0]:.4f}, {up[0]:.4f}]",
-                     f"[{lo[-1]:.4f}, {up[-1]:.4f}]", mu])
+                     f"[{lo[-1]:.4f}, {up[-1]:.4f}]", f"{mu:.3f}"])
+    caveat = (" Some levels are incomplete (failed evaluations): their bounds are those of the "
+              "runs that finished." if res.incomplete.any() else "")
     return ("<h2>FE reference</h2><p>The FE STE (black in Fig 5) against the fuzzy STE: the "
-            "membership of the FE value, 0 where it lies outside the support.</p>"
+            f"membership of the FE value, 0 where it lies outside the support.{caveat}</p>"
             + _table(["cycle ratio", "FE STE (um)", "support (um)", "core (um)",
                       "membership of the FE value"], rows))
 
