@@ -194,7 +194,10 @@ def _study(config, out, workers, scheduler, quiet, new, fem_dir):
 
     cfg = load_study(config)
     text = Path(config).read_text()
-    fem = _read_fem(fem_dir, cfg.load.torque)[:2] if fem_dir else None
+    fem = None
+    if fem_dir:
+        table = _read_fem(fem_dir, cfg.load.torque)
+        fem = (table.cycle_ratio, table.ste_um)
     with study_executor(workers, scheduler) as (ex, where):
         _sys.stderr.write(f"running on {where}\n")
         oc = run_study(cfg, out, ex, where, quiet=quiet, new=new, config_text=text, fem=fem)
@@ -267,22 +270,19 @@ def _fem(config, out, positions, jobs):
 
 
 def _read_fem(fem_dir, torque=None):
-    """(cycle_ratio, ste_um, pairs_in_contact) of a ``fuzzygear fem`` folder; refused when it
-    was computed at a torque other than ``torque`` (N mm)."""
-    import csv
-
+    """The ``SteTable`` of a ``fuzzygear fem`` folder; refused when it was computed at a torque
+    other than ``torque`` (N mm) (a file without the torque column, written by hand, is not
+    checked)."""
     from .output import read_ste_csv
 
     path = Path(fem_dir) / "fem_ste.csv"
     if not path.is_file():
         raise InputError("--fem", f"{path} not found: run `fuzzygear fem` first")
-    if torque is not None:
-        with path.open() as fh:  # a file without the column (written by hand) is not checked
-            t = {float(r["torque_Nmm"]) for r in csv.DictReader(fh) if r.get("torque_Nmm")}
-        if t and t != {float(torque)}:
-            raise InputError("--fem", f"{path} is at torque {sorted(t)} N mm, the config's is "
-                             f"{torque:g} N mm: rerun `fuzzygear fem` with this config")
-    return read_ste_csv(path)
+    table = read_ste_csv(path)
+    if torque is not None and table.torques and table.torques != {float(torque)}:
+        raise InputError("--fem", f"{path} is at torque {sorted(table.torques)} N mm, the "
+                         f"config's is {torque:g} N mm: rerun `fuzzygear fem` with this config")
+    return table
 
 
 @app.command()
@@ -303,13 +303,12 @@ def _compare(config, fem_dir):
     from .config import build_model, load_case
     from .fem.identify import differences, share_differences
     from .model import static_ste
-    from .output import read_shares
 
     case = load_case(config)
-    c, fem_um, _ = _read_fem(fem_dir, case.load.torque)
+    fe = _read_fem(fem_dir, case.load.torque)
+    c, fem_um, fem_shares = fe.cycle_ratio, fe.ste_um, fe.shares
     res = static_ste(build_model(case), cycle=c)
     mod_shares = {int(k): res.load_sharing[:, i] for i, k in enumerate(res.teeth)}
-    _, fem_shares = read_shares(Path(fem_dir) / "fem_ste.csv")
     d = differences(res.ste_um, fem_um)
     # a fem_ste.csv without pair forces (written by hand, or by an older version) has no shares
     d["load_share_rms"] = share_differences(mod_shares, fem_shares) if fem_shares else None
@@ -347,7 +346,8 @@ def _identify(config, fem_dir, with_k_con, with_joint):
     from .fem.identify import identify as fit
 
     case = load_case(config)
-    c, fem_um, _ = _read_fem(fem_dir, case.load.torque)
+    fe = _read_fem(fem_dir, case.load.torque)
+    c, fem_um = fe.cycle_ratio, fe.ste_um
     which = ("k_phi",) + (("k_con",) if with_k_con else ()) + (("joint",) if with_joint else ())
     res = fit(case, c, fem_um, which)
     for p in res.names:

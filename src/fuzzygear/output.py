@@ -1,7 +1,10 @@
 """Files written by the commands (CSV with units in the column names)."""
 
 import csv
+from dataclasses import dataclass
 from pathlib import Path
+
+import numpy as np
 
 
 def write_ste_csv(result, path):
@@ -48,16 +51,31 @@ def write_fem_csv(rows, torque, path):
     return path
 
 
-def read_ste_csv(path):
-    """Read (cycle_ratio, ste_um, pairs_in_contact) arrays back from an ``ste.csv``."""
-    import numpy as np
+@dataclass(frozen=True)
+class SteTable:
+    """An ``ste.csv`` or ``fem_ste.csv`` read back: arrays over its rows; ``shares`` maps pair k
+    to its load share (empty when the file has no share columns), ``torques`` the distinct
+    torques (N mm) of a ``fem_ste.csv`` (empty without that column)."""
 
+    cycle_ratio: np.ndarray
+    ste_um: np.ndarray
+    pairs_in_contact: np.ndarray
+    shares: dict
+    torques: set
+
+
+def read_ste_csv(path) -> SteTable:
+    """Read an ``ste.csv`` or ``fem_ste.csv`` (one pass over the file)."""
     with Path(path).open() as fh:
         rows = list(csv.DictReader(fh))
-    c = np.array([float(r["cycle_ratio"]) for r in rows])
-    s = np.array([float(r["ste_um"]) for r in rows])
-    n = np.array([int(r["pairs_in_contact"] or -1) for r in rows])
-    return c, s, n
+    ks = [int(name[len("share_pair_"):]) for name in (rows[0] if rows else ())
+          if name.startswith("share_pair_")]
+    return SteTable(
+        np.array([float(r["cycle_ratio"]) for r in rows]),
+        np.array([float(r["ste_um"]) for r in rows]),
+        np.array([int(r["pairs_in_contact"] or -1) for r in rows]),
+        {k: np.array([float(r[f"share_pair_{k}"]) for r in rows]) for k in ks},
+        {float(r["torque_Nmm"]) for r in rows if r.get("torque_Nmm")})
 
 
 def write_dynamic_csv(result, path):
@@ -75,13 +93,3 @@ def write_dynamic_csv(result, path):
                         *(f"{v:.8g}" for v in result.force[i])])
     return path
 
-
-def read_shares(path):
-    """Load shares from an ``ste.csv`` or ``fem_ste.csv``: (cycle_ratio (N,), {pair k: (N,)})."""
-    import numpy as np
-
-    with Path(path).open() as fh:
-        rows = list(csv.DictReader(fh))
-    c = np.array([float(r["cycle_ratio"]) for r in rows])
-    ks = [int(name[len("share_pair_"):]) for name in rows[0] if name.startswith("share_pair_")]
-    return c, {k: np.array([float(r[f"share_pair_{k}"]) for r in rows]) for k in ks}
