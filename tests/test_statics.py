@@ -146,3 +146,14 @@ def test_reverse_torque_closes_the_backlash(model_of):
 def test_non_convergence_names_the_position(model_of):
     with pytest.raises(ConvergenceError, match="position 0 .cycle ratio 0.0000"):
         static_ste(model_of(), 8, max_iter=1)
+
+
+def test_continuation_and_the_general_detection_do_not_change_the_answer(model_of):
+    """Each position solved alone (cold start, its own general detection) equals the curve
+    solved by continuation (predictor, slots carried from the previous position) to 1e-9 um,
+    including zero backlash, where back flanks join in."""
+    for values in ({}, {"geometry.backlash": 0.0}, {"load.torque": -1e5}):
+        m = model_of(values)
+        curve = static_ste(m, 32)
+        alone = [static_ste(m, cycle=[c]).te[0] for c in curve.cycle_ratio]
+        assert np.max(np.abs(np.array(alone) - curve.te)) * 1e3 < 1e-9

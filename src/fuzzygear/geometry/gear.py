@@ -56,38 +56,38 @@ class Gear:
         _check_gear(self)
 
     # --- radii and pitches -------------------------------------------------------------
-    @property
+    @cached_property
     def pitch_radius(self) -> float:
         """Reference pitch radius r = m z / 2, mm."""
         return 0.5 * self.module * self.teeth
 
-    @property
+    @cached_property
     def base_radius(self) -> float:
         """Base radius rb = r cos(alpha), mm."""
         return self.pitch_radius * np.cos(self.pressure_angle)
 
-    @property
+    @cached_property
     def base_pitch(self) -> float:
         """Base pitch pb = pi m cos(alpha), mm."""
         return np.pi * self.module * np.cos(self.pressure_angle)
 
-    @property
+    @cached_property
     def reference_thickness(self) -> float:
         """Circular tooth thickness at the reference circle, thinning included, mm."""
         m, a = self.module, self.pressure_angle
         return m * (0.5 * np.pi + 2.0 * self.profile_shift * np.tan(a)) - self.thinning
 
-    @property
+    @cached_property
     def half_base_angle(self) -> float:
         """Half the tooth's angular thickness at the base circle, psi_b, rad."""
         return 0.5 * self.reference_thickness / self.pitch_radius + inv(self.pressure_angle)
 
-    @property
+    @cached_property
     def cutter_tip_depth(self) -> float:
         """Depth of the cutter's tip line below the rolling (reference) circle, mm."""
         return self.pitch_radius - self.root_radius
 
-    @property
+    @cached_property
     def form_roll_length(self) -> float:
         """Roll length (mm) of the lowest involute point, generated where the cutter's straight
         flank ends; negative means undercut."""
@@ -95,17 +95,17 @@ class Gear:
         depth = self.cutter_tip_depth - rho * (1.0 - np.sin(a))
         return self.pitch_radius * np.sin(a) - depth / np.sin(a)
 
-    @property
+    @cached_property
     def form_radius(self) -> float:
         """Radius where the involute begins (start of the usable flank), mm."""
         return float(np.hypot(self.base_radius, max(self.form_roll_length, 0.0)))
 
-    @property
+    @cached_property
     def tip_roll(self) -> float:
         """Roll angle of the involute at the tip circle, rad."""
         return float(roll_angle(self.base_radius, self.tip_radius))
 
-    @property
+    @cached_property
     def form_roll(self) -> float:
         """Roll angle of the involute at the form circle, rad."""
         return max(self.form_roll_length, 0.0) / self.base_radius

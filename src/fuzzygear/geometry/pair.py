@@ -6,6 +6,7 @@ T1 = rb1 e(-alpha_w) towards T2; the back ("-") flanks mesh along the mirror lin
 """
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -25,53 +26,53 @@ class GearPair:
     def __post_init__(self):
         _check_pair(self)
 
-    @property
+    @cached_property
     def rb_sum(self) -> float:
         return self.pinion.base_radius + self.gear.base_radius
 
-    @property
+    @cached_property
     def operating_pressure_angle(self) -> float:
         """Operating pressure angle alpha_w, from cos(alpha_w) = (rb1 + rb2)/a, rad."""
         return float(np.arccos(self.rb_sum / self.centre_distance))
 
-    @property
+    @cached_property
     def base_pitch(self) -> float:
         return self.pinion.base_pitch
 
-    @property
+    @cached_property
     def line_of_action_length(self) -> float:
         """Length T1T2 of the line of action between the base-circle tangent points, mm."""
         return self.centre_distance * np.sin(self.operating_pressure_angle)
 
-    @property
+    @cached_property
     def start_of_contact(self) -> float:
         """Distance from T1 along the line of action where contact starts (gear tip), mm."""
         g = self.gear
         return self.line_of_action_length - np.sqrt(g.tip_radius**2 - g.base_radius**2)
 
-    @property
+    @cached_property
     def end_of_contact(self) -> float:
         """Distance from T1 where contact ends (pinion tip), mm."""
         p = self.pinion
         return float(np.sqrt(p.tip_radius**2 - p.base_radius**2))
 
-    @property
+    @cached_property
     def path_of_contact(self) -> float:
         """Length of the path of contact g_alpha, mm."""
         return self.end_of_contact - self.start_of_contact
 
-    @property
+    @cached_property
     def contact_ratio(self) -> float:
         """Transverse contact ratio eps_alpha = g_alpha / p_b."""
         return self.path_of_contact / self.base_pitch
 
-    @property
+    @cached_property
     def working_pitch_radii(self):
         """Operating pitch radii (rw1, rw2), mm."""
         c = np.cos(self.operating_pressure_angle)
         return self.pinion.base_radius / c, self.gear.base_radius / c
 
-    @property
+    @cached_property
     def backlash(self) -> float:
         """Circumferential backlash at the operating pitch circle, j_wt, mm."""
         aw = self.operating_pressure_angle
@@ -80,12 +81,12 @@ class GearPair:
         space = 2.0 * np.pi / p.teeth - 2.0 * (p.half_base_angle - inv(aw))
         return rw1 * (space - 2.0 * (g.half_base_angle - inv(aw)) * g.teeth / p.teeth)
 
-    @property
+    @cached_property
     def normal_backlash(self) -> float:
         """Backlash along the line of action, j_bn = j_wt cos(alpha_w), mm."""
         return self.backlash * np.cos(self.operating_pressure_angle)
 
-    @property
+    @cached_property
     def gear_phase(self) -> float:
         """Angle eps2 (rad) added to the gear's tooth angles so that rigid "+" flanks touch
         at TE = theta1 rb1 + theta2 rb2 = 0."""
@@ -97,7 +98,7 @@ class GearPair:
             - g.base_radius * g.half_base_angle
         ) / g.base_radius
 
-    @property
+    @cached_property
     def pinion_angle_at_start(self) -> float:
         """Pinion angle (rad) at which tooth 0's "+" flank is at the start of contact."""
         p = self.pinion
@@ -107,7 +108,7 @@ class GearPair:
             - self.operating_pressure_angle
         )
 
-    @property
+    @cached_property
     def single_pair_fraction(self) -> float:
         """Fraction of a mesh cycle with one pair in contact (unloaded): 2 - eps_alpha."""
         return max(0.0, 2.0 - self.contact_ratio) if self.contact_ratio < 2 else 0.0

@@ -1,89 +1,128 @@
-"""Numba kernel of the quasi-static MUBOCO-PR solver (see ``statics`` for the formulation)."""
+"""Numba kernel of the quasi-static MUBOCO-PR solver (see ``statics`` for the formulation).
+
+Where the time goes, and why the kernel is shaped as it is (reference case, 12 slots of the
+general detection's window, 14 unknowns, about 3 Newton iterations a position):
+
+* each Newton iteration evaluated every slot of the window twice (the Jacobian at the iterate
+  and the line search's trial residual), though at most three pairs are near contact: the
+  iterations now evaluate only the slots that touched or nearly touched at the previous
+  position, and every slot is checked once at the converged state (a slot found touching there
+  joins the set and the position is solved again, so the result is the full window's);
+* the line search's trial point was assembled again with its Jacobian at the next iteration:
+  it is now assembled once, with the Jacobian;
+* a slot's joint directions were recomputed with eight trigonometric calls per evaluation:
+  the driver's teeth's directions are fixed during a position, the driven teeth's follow from
+  one rotation by theta2;
+* three small arrays were allocated per slot evaluation and five per assembly; the solve of
+  the dense 14 x 14 system went through LAPACK's wrapper: only the unknowns of the slots in
+  play are solved for (the others sit at their free angle, which is their exact solution).
+"""
 
 import numpy as np
 from numba import njit
 
-from .contact import NONE, RB2, slot_contact
+from .contact import EPS2, JA1, JA2, NONE, RB2, Z1, Z2, plus_contact_cs
 from .system import KCON, KPHI, M1, NKPHI, PHI0, T0
 
 
 @njit(cache=True)
-def _assemble(x, theta1, geo, law, torque, kmin, nk, nslot, want_jac, r, J, F, dl, kinds, pts):
-    """Residual r = dPi/dx (N mm) and Jacobian of the total potential at state x.
-
-    x = [theta2, phi of pinion teeth kmin..kmax, phi of gear teeth -kmax..1-kmin].
-    Slot 2i is the drive pair (k, -k), slot 2i + 1 the back pair (k, 1 - k), k = kmin + i.
-    Returns the number of slots in contact.
-    """
-    n = x.shape[0]
-    kphi, nkp, t0, phi0, kc, m1 = law[KPHI], law[NKPHI], law[T0], law[PHI0], law[KCON], law[M1]
-    for i in range(n):
-        r[i] = 0.0
-        if want_jac:
-            for j in range(n):
-                J[i, j] = 0.0
-    r[0] = -torque
-    loaded = np.zeros(n, dtype=np.bool_)
-    grad = np.zeros(4)
-    hess = np.zeros((3, 3))
-    info = np.zeros(5)
-    idx = np.zeros(3, dtype=np.int64)
-    active = 0
-    for s in range(nslot):
-        delta = slot_contact(geo, s, x, theta1, kmin, nk, grad, hess, info, idx)
-        dl[s] = delta
-        kinds[s] = info[0] + (10 if s % 2 == 1 else 0)
-        pts[s, 0], pts[s, 1] = info[1], info[2]
-        F[s] = 0.0
-        if info[0] == NONE or delta < 0.0:
-            continue
-        active += 1
-        f = kc * delta**m1
-        kf = kc * m1 * delta ** (m1 - 1.0) if (m1 != 1.0) else kc
-        F[s] = f
-        loaded[idx[0]] = True
-        loaded[idx[1]] = True
-        for a in range(3):
-            r[idx[a]] += f * grad[a]
-            if want_jac:
-                for b in range(3):
-                    J[idx[a], idx[b]] += kf * grad[a] * grad[b] + f * hess[a, b]
-    # torsion springs; unloaded teeth sit at their free angle
-    free = phi0 + np.sign(t0) * (np.abs(t0) / kphi) ** (1.0 / nkp)
-    for i in range(1, n):
-        if loaded[i]:
-            dphi = x[i] - phi0
-            r[i] += kphi * np.sign(dphi) * np.abs(dphi) ** nkp - t0
-            if want_jac:
-                ad = np.abs(dphi)
-                J[i, i] += kphi if nkp == 1.0 else kphi * nkp * max(ad, 1e-12) ** (nkp - 1.0)
-        else:
-            r[i] = (x[i] - free) * kphi
-            if want_jac:
-                J[i, i] = kphi
-    return active
-
-
-@njit(cache=True)
-def _close_gap(x, theta1, geo, law, torque, kmin, nk, nslot, r, J, F, dl, kinds, pts):
-    """No pair touches: turn the gear until the flanks on the loaded side touch."""
-    _assemble(x, theta1, geo, law, torque, kmin, nk, nslot, False, r, J, F, dl, kinds, pts)
-    best = -1e30
-    for s in range(nslot):
-        back = s % 2 == 1
-        if (torque >= 0.0) == (not back) and (kinds[s] % 10) != NONE and dl[s] > best:
-            best = dl[s]
-    if best <= -1e29:
-        return False
-    small = abs(torque) / (geo[RB2] * law[KCON]) + 1e-9
-    step = (-best + small) / geo[RB2]
-    x[0] += step if torque >= 0.0 else -step
+def _solve(A, b, out, W):
+    """out = A^-1 b by Gaussian elimination with partial pivoting (W: scratch of A's shape).
+    Returns False if A is singular."""
+    m = b.shape[0]
+    for i in range(m):
+        out[i] = b[i]
+        for j in range(m):
+            W[i, j] = A[i, j]
+    for k in range(m):
+        p = k
+        big = abs(W[k, k])
+        for i in range(k + 1, m):
+            if abs(W[i, k]) > big:
+                big, p = abs(W[i, k]), i
+        if big == 0.0:
+            return False
+        if p != k:
+            for j in range(m):
+                W[k, j], W[p, j] = W[p, j], W[k, j]
+            out[k], out[p] = out[p], out[k]
+        for i in range(k + 1, m):
+            f = W[i, k] / W[k, k]
+            if f != 0.0:
+                for j in range(k + 1, m):
+                    W[i, j] -= f * W[k, j]
+                out[i] -= f * out[k]
+    for k in range(m - 1, -1, -1):
+        s = out[k]
+        for j in range(k + 1, m):
+            s -= W[k, j] * out[j]
+        out[k] = s / W[k, k]
     return True
 
 
+# rows of the per-position table ``pos``: driver teeth's centre-line angles and joint directions
+# (by tooth), the driven teeth's centre-line angles at theta2 = 0 and joint directions (by slot)
+G1, U1C, U1S, G2R, U2C, U2S = range(6)
+
+
+@njit(cache=True, inline="always")
+def _Position(nk, nslot):
+    return np.zeros((6, max(nk, nslot)))
+
+
+@njit(cache=True, inline="always")
+def _driven_joints(geo, kmin, nk, pos):
+    for s in range(2 * nk):
+        k = kmin + s // 2
+        jg = 1 - k if s % 2 == 1 else -k
+        g = np.pi + geo[EPS2] + 2.0 * np.pi * jg / geo[Z2]
+        pos[G2R, s], pos[U2C, s], pos[U2S, s] = g, np.cos(g + geo[JA2]), np.sin(g + geo[JA2])
+
+
+@njit(cache=True, inline="always")
+def _driver_joints(geo, th1, kmin, nk, pos):
+    for i in range(nk):
+        g = th1 + 2.0 * np.pi * (kmin + i) / geo[Z1]
+        pos[G1, i], pos[U1C, i], pos[U1S, i] = g, np.cos(g + geo[JA1]), np.sin(g + geo[JA1])
+
+
 @njit(cache=True)
-def solve_curve(theta1s, geo, law, torque, kmin, nk, te_guess, xtol, maxit, phi_init):
-    """Quasi-static equilibrium at each pinion angle in ``theta1s``, with continuation.
+def _slot(geo, s, x, nk, pos, ct, st, grad, hess, info, idx):
+    """Penetration of slot s (see ``contact.slot_contact``) from the position's table ``pos``
+    and theta2's cosine and sine."""
+    i = s // 2
+    back = s % 2 == 1
+    idx[0] = 1 + i
+    idx[1] = 1 + nk + (nk - i if back else nk - 1 - i)
+    idx[2] = 0
+    phi1, phi2 = x[idx[0]], x[idx[1]]
+    u2c = ct * pos[U2C, s] - st * pos[U2S, s]
+    u2s = st * pos[U2C, s] + ct * pos[U2S, s]
+    gp1, gp2 = pos[G1, i] + phi1, x[0] + pos[G2R, s] + phi2
+    c1, s1, c2, s2 = np.cos(phi1), np.sin(phi1), np.cos(phi2), np.sin(phi2)
+    if not back:
+        return plus_contact_cs(geo, pos[U1C, i], pos[U1S, i], c1, s1, gp1, u2c, u2s, c2, s2,
+                               gp2, grad, hess, info)
+    # back flanks: the "+" flanks of the mirror image (every sine and angle negated)
+    delta = plus_contact_cs(geo, pos[U1C, i], -pos[U1S, i], c1, -s1, -gp1, u2c, -u2s, c2, -s2,
+                            -gp2, grad, hess, info)
+    for a in range(4):
+        grad[a] = -grad[a]
+    info[2] = -info[2]
+    info[4] = -info[4]
+    return delta
+
+
+@njit(cache=True)
+def solve_curve(theta1s, cycles, win, geo, law, torque, kmin, nk, te_guess, xtol, maxit,
+                phi_init):
+    """Quasi-static equilibrium at each pinion angle in ``theta1s`` (cycle ratios ``cycles``),
+    with continuation.
+
+    x = [theta2, phi of pinion teeth kmin..kmax, phi of gear teeth -kmax..1-kmin]; slot 2i is
+    the drive pair (k, -k), slot 2i + 1 the back pair (k, 1 - k), k = kmin + i. The general
+    detection: a slot takes part at a position if c + k lies in [win[0], win[1]] (drive) or
+    [win[2], win[3]] (back), c the cycle ratio.
 
     Returns te (mm), theta2, F (N) and delta (mm) per slot, kinds, contact points, iterations
     (negative where a position failed to converge) and the converged states x.
@@ -91,9 +130,9 @@ def solve_curve(theta1s, geo, law, torque, kmin, nk, te_guess, xtol, maxit, phi_
     npos = theta1s.shape[0]
     nslot = 2 * nk
     n = 1 + nk + nk + 1
-    x = np.zeros(n)
-    x[1:] = phi_init
     rb1, rb2 = geo[0], geo[1]
+    kphi, nkp, t0, phi0, kc, m1 = law[KPHI], law[NKPHI], law[T0], law[PHI0], law[KCON], law[M1]
+    free = phi0 + np.sign(t0) * (np.abs(t0) / kphi) ** (1.0 / nkp)
     te = np.zeros(npos)
     th2 = np.zeros(npos)
     Fo = np.zeros((npos, nslot))
@@ -102,64 +141,243 @@ def solve_curve(theta1s, geo, law, torque, kmin, nk, te_guess, xtol, maxit, phi_
     Po = np.zeros((npos, nslot, 2))
     iters = np.zeros(npos, dtype=np.int64)
     Xo = np.zeros((npos, n))
+    x = np.zeros(n)
+    x[1:] = phi_init
+    xt = np.zeros(n)
     r = np.zeros(n)
-    rt = np.zeros(n)
     J = np.zeros((n, n))
-    F = np.zeros(nslot)
-    dl = np.zeros(nslot)
+    J0 = np.zeros((n, n))
+    W = np.zeros((n, n))
+    dx = np.zeros(n)
+    db = np.zeros(n)
+    dbar = np.zeros(n)
+    grad = np.zeros(4)
+    hess = np.zeros((3, 3))
+    info = np.zeros(5)
+    idx = np.zeros(3, dtype=np.int64)
+    pos = _Position(nk, nslot)
+    dl = np.full(nslot, 1.0)  # slot penetrations at the last solved state: all in play at first
     kinds = np.zeros(nslot)
     pts = np.zeros((nslot, 2))
-    current_te = te_guess
+    near = np.zeros(nslot, dtype=np.bool_)
+    cand = np.zeros(nslot, dtype=np.bool_)
+    loc = np.zeros(n, dtype=np.int64)  # index in the reduced system, or -1
+    glo = np.zeros(n, dtype=np.int64)
+    _driven_joints(geo, kmin, nk, pos)
     # residual tolerance: relative to the load, but no tighter than round-off allows
-    ftol = max(1e-8 * max(abs(torque), 1e3), 1e-14 * (law[KCON] * rb2 * rb2 + law[KPHI]))
+    ftol = max(1e-8 * max(abs(torque), 1e3), 1e-14 * (kc * rb2 * rb2 + kphi))
+    current_te = te_guess
     for p in range(npos):
         th1 = theta1s[p]
-        x[0] = (current_te - rb1 * th1) / rb2
+        _driver_joints(geo, th1, kmin, nk, pos)
+        if p >= 2 and iters[p - 1] > 0 and iters[p - 2] > 0 and theta1s[p - 1] != theta1s[p - 2]:
+            # linear predictor from the two previous positions
+            w = (th1 - theta1s[p - 1]) / (theta1s[p - 1] - theta1s[p - 2])
+            for i in range(n):
+                x[i] = Xo[p - 1, i] + w * (Xo[p - 1, i] - Xo[p - 2, i])
+        else:
+            x[0] = (current_te - rb1 * th1) / rb2
+        guard = 0.5 * abs(current_te) + 1e-3
+        for s in range(nslot):
+            u = cycles[p] + kmin + s // 2
+            near[s] = win[2] <= u <= win[3] if s % 2 == 1 else win[0] <= u <= win[1]
+            cand[s] = near[s] and dl[s] > -guard
         ok = False
         it = 0
-        for it in range(maxit):  # noqa: B007 (read after the loop)
-            active = _assemble(x, th1, geo, law, torque, kmin, nk, nslot, True, r, J, F, dl,
-                               kinds, pts)
-            if active == 0:
-                if torque == 0.0:
-                    ok = True
-                    break
-                if not _close_gap(x, th1, geo, law, torque, kmin, nk, nslot, r, J, F, dl,
-                                  kinds, pts):
+        while it < maxit:
+            m = _reduce(cand, nk, loc, glo)
+            for i in range(1, n):
+                if loc[i] < 0:
+                    x[i] = free
+            active = _assemble(x, geo, law, torque, nk, cand, loc, glo, m, free, pos, r, J,
+                               dl, kinds, pts, grad, hess, info, idx)
+            if active == 0 and torque != 0.0:
+                _sweep(x, geo, nk, pos, near, cand, dl, kinds, pts, grad, hess, info, idx)
+                it += 1
+                if not _close_gap(x, geo, torque, kc, nslot, dl, kinds, near, cand, guard):
                     break
                 continue
-            dx = np.linalg.solve(J, -r)
-            step = abs(dx[0]) * rb2
-            for i in range(1, n):
-                step = max(step, abs(dx[i]) * rb2)
-            r0 = np.sqrt(np.sum(r * r))
-            if r0 <= ftol and step <= xtol:
-                ok = True
-                break
-            # damped Newton with Deuflhard's natural monotonicity test: the simplified Newton
-            # correction J^-1 r(x + lam dx) must shrink. It is affine invariant, so very stiff
-            # contact (a large residual after a good step) does not stall it.
-            nrm = np.sqrt(np.sum(dx * dx))
-            lam = 1.0
-            for _ls in range(30):
-                for i in range(n):
-                    rt[i] = x[i] + lam * dx[i]
-                _assemble(rt, th1, geo, law, torque, kmin, nk, nslot, False, r, J, F, dl,
-                          kinds, pts)
-                dbar = np.linalg.solve(J, -r)
-                if np.sqrt(np.sum(dbar * dbar)) <= (1.0 - 0.25 * lam) * nrm or lam < 1e-4:
+            converged = active == 0  # no torque and nothing touching: the rigid position
+            while it < maxit and not converged:
+                it += 1
+                for a in range(m):
+                    db[a] = -r[a]
+                if not _solve(J, db[:m], dx[:m], W):
                     break
-                lam *= 0.5
-            for i in range(n):
-                x[i] = rt[i]
-        # final state for the outputs
-        _assemble(x, th1, geo, law, torque, kmin, nk, nslot, False, r, J, F, dl, kinds, pts)
+                step = 0.0
+                r0 = 0.0
+                nrm = 0.0
+                for a in range(m):
+                    step = max(step, abs(dx[a]) * rb2)
+                    r0 += r[a] * r[a]
+                    nrm += dx[a] * dx[a]
+                if np.sqrt(r0) <= ftol and step <= xtol:
+                    # the last correction is below the tolerance; applied, it leaves the state
+                    # accurate to its square
+                    for a in range(m):
+                        x[glo[a]] += dx[a]
+                    _assemble(x, geo, law, torque, nk, cand, loc, glo, m, free, pos, r, J, dl,
+                              kinds, pts, grad, hess, info, idx)
+                    converged = True
+                    break
+                # damped Newton with Deuflhard's natural monotonicity test: the simplified
+                # Newton correction J^-1 r(x + lam dx) must shrink. It is affine invariant, so
+                # very stiff contact (a large residual after a good step) does not stall it.
+                # The trial point is assembled with its Jacobian: accepted, it is the next
+                # iterate's.
+                nrm = np.sqrt(nrm)
+                for a in range(m):
+                    for b in range(m):
+                        J0[a, b] = J[a, b]
+                lam = 1.0
+                for i in range(n):
+                    xt[i] = x[i]
+                for _ls in range(30):
+                    for a in range(m):
+                        xt[glo[a]] = x[glo[a]] + lam * dx[a]
+                    _assemble(xt, geo, law, torque, nk, cand, loc, glo, m, free, pos, r, J, dl,
+                              kinds, pts, grad, hess, info, idx)
+                    for a in range(m):
+                        db[a] = -r[a]
+                    _solve(J0, db[:m], dbar[:m], W)
+                    nbar = 0.0
+                    for a in range(m):
+                        nbar += dbar[a] * dbar[a]
+                    if np.sqrt(nbar) <= (1.0 - 0.25 * lam) * nrm or lam < 1e-4:
+                        break
+                    lam *= 0.5
+                for a in range(m):
+                    x[glo[a]] = xt[glo[a]]
+            if not converged:
+                break
+            # the rest of the general detection's slots at the converged state: one that
+            # touches joins the set, and the position is solved again
+            _sweep(x, geo, nk, pos, near, cand, dl, kinds, pts, grad, hess, info, idx)
+            ok = True
+            for s in range(nslot):
+                if not cand[s] and kinds[s] != NONE and dl[s] >= 0.0:
+                    cand[s] = True
+                    ok = False
+            if ok:
+                break
+        if not ok:  # the outputs at the state reached, for the message
+            for s in range(nslot):
+                cand[s] = False
+            _sweep(x, geo, nk, pos, near, cand, dl, kinds, pts, grad, hess, info, idx)
+        for s in range(nslot):
+            Do[p, s] = dl[s]
+            Ko[p, s] = kinds[s] + (10 if s % 2 == 1 else 0)
+            Po[p, s, 0], Po[p, s, 1] = pts[s, 0], pts[s, 1]
+            Fo[p, s] = kc * dl[s] ** m1 if (kinds[s] != NONE and dl[s] >= 0.0) else 0.0
         te[p] = rb1 * th1 + rb2 * x[0]
         th2[p] = x[0]
         Xo[p] = x
         current_te = te[p]
-        for s in range(nslot):
-            Fo[p, s], Do[p, s], Ko[p, s] = F[s], dl[s], kinds[s]
-            Po[p, s, 0], Po[p, s, 1] = pts[s, 0], pts[s, 1]
-        iters[p] = it + 1 if ok else -(it + 1)
+        iters[p] = it if ok else -max(it, 1)
     return te, th2, Fo, Do, Ko, Po, iters, Xo
+
+
+@njit(cache=True, inline="always")
+def _reduce(cand, nk, loc, glo):
+    """Unknowns of the reduced system: theta2 and the teeth of the slots in ``cand``; ``loc``
+    maps x's indices to the reduced ones (-1: not in it), ``glo`` back. Returns their number."""
+    n = loc.shape[0]
+    for i in range(n):
+        loc[i] = -1
+    loc[0] = 0
+    for s in range(cand.shape[0]):
+        if cand[s]:
+            i = s // 2
+            loc[1 + i] = 0
+            loc[1 + nk + (nk - i if s % 2 == 1 else nk - 1 - i)] = 0
+    m = 0
+    for i in range(n):
+        if loc[i] >= 0:
+            loc[i] = m
+            glo[m] = i
+            m += 1
+    return m
+
+
+@njit(cache=True)
+def _assemble(x, geo, law, torque, nk, cand, loc, glo, m, free, pos, r, J, dl, kinds, pts, grad,
+              hess, info, idx):
+    """Residual r = dPi/dx (N mm) and Jacobian over the reduced unknowns (``loc``, ``glo``) and
+    the slots in ``cand``, whose penetrations, kinds and contact points go to ``dl``, ``kinds``,
+    ``pts``. Returns the number of those slots in contact."""
+    kphi, nkp, t0, phi0, kc, m1 = law[KPHI], law[NKPHI], law[T0], law[PHI0], law[KCON], law[M1]
+    for a in range(m):
+        r[a] = 0.0
+        for b in range(m):
+            J[a, b] = 0.0
+    r[0] = -torque
+    ct, st = np.cos(x[0]), np.sin(x[0])
+    active = 0
+    loaded = 0  # bit mask over the reduced unknowns
+    for s in range(cand.shape[0]):
+        if not cand[s]:
+            continue
+        delta = _slot(geo, s, x, nk, pos, ct, st, grad, hess, info, idx)
+        dl[s], kinds[s], pts[s, 0], pts[s, 1] = delta, info[0], info[1], info[2]
+        if info[0] == NONE or delta < 0.0:
+            continue
+        active += 1
+        f = kc * delta**m1
+        kf = kc * m1 * delta ** (m1 - 1.0) if (m1 != 1.0) else kc
+        l0, l1, l2 = loc[idx[0]], loc[idx[1]], loc[idx[2]]
+        loaded |= (1 << l0) | (1 << l1)
+        for a in range(3):
+            la = l0 if a == 0 else (l1 if a == 1 else l2)
+            r[la] += f * grad[a]
+            for b in range(3):
+                lb = l0 if b == 0 else (l1 if b == 1 else l2)
+                J[la, lb] += kf * grad[a] * grad[b] + f * hess[a, b]
+    # torsion springs; unloaded teeth sit at their free angle
+    for a in range(1, m):
+        xa = x[glo[a]]
+        if loaded & (1 << a):
+            dphi = xa - phi0
+            r[a] += kphi * np.sign(dphi) * np.abs(dphi) ** nkp - t0
+            ad = np.abs(dphi)
+            J[a, a] += kphi if nkp == 1.0 else kphi * nkp * max(ad, 1e-12) ** (nkp - 1.0)
+        else:
+            r[a] = (xa - free) * kphi
+            J[a, a] = kphi
+    return active
+
+
+@njit(cache=True)
+def _sweep(x, geo, nk, pos, near, skip, dl, kinds, pts, grad, hess, info, idx):
+    """The slots of the window near the path of contact (``near``) and not in ``skip`` at
+    state x: penetrations, kinds and contact points. The others cannot touch."""
+    ct, st = np.cos(x[0]), np.sin(x[0])
+    for s in range(2 * nk):
+        if skip[s]:
+            continue
+        if not near[s]:
+            dl[s], kinds[s], pts[s, 0], pts[s, 1] = -1e30, NONE, 0.0, 0.0
+            continue
+        dl[s] = _slot(geo, s, x, nk, pos, ct, st, grad, hess, info, idx)
+        kinds[s] = info[0]
+        pts[s, 0], pts[s, 1] = info[1], info[2]
+
+
+@njit(cache=True, inline="always")
+def _close_gap(x, geo, torque, kc, nslot, dl, kinds, near, cand, guard):
+    """No pair touches: turn the gear until the flanks on the loaded side touch (``dl`` and
+    ``kinds`` from a sweep at x); those flanks join the slots in play."""
+    best = -1e30
+    for s in range(nslot):
+        back = s % 2 == 1
+        if (torque >= 0.0) == (not back) and kinds[s] != NONE and dl[s] > best:
+            best = dl[s]
+    if best <= -1e29:
+        return False
+    for s in range(nslot):
+        back = s % 2 == 1
+        if near[s] and (torque >= 0.0) == (not back) and kinds[s] != NONE and dl[s] > best - guard:
+            cand[s] = True
+    small = abs(torque) / (geo[RB2] * kc) + 1e-9
+    step = (-best + small) / geo[RB2]
+    x[0] += step if torque >= 0.0 else -step
+    return True

@@ -29,18 +29,20 @@ NGEO = 16
 NONE, FLANK, TIP1, TIP2 = 0, 1, 2, 3  # contact kinds: none, flank-flank, pinion tip, gear tip
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _wrap(x):
+    if -np.pi <= x < np.pi:  # the usual case, exact
+        return x
     return (x + np.pi) % (2.0 * np.pi) - np.pi
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _zcross(vx, vy):
     """z x v."""
     return -vy, vx
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _corner(cx, cy, rb, b, ta):
     """Tip corner of the "+" flank of a tooth whose carried base circle is (cx, cy, rb)."""
     beta = b - ta
@@ -50,15 +52,18 @@ def _corner(cx, cy, rb, b, ta):
     )
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _tangent_from(ex, ey, rb):
     """Tangent from a point E (relative to a circle's centre) to the circle of radius rb, on the
-    side for which E = rb e(beta) + l e_perp(beta), l > 0. Returns (beta, l), or l < 0 inside."""
+    side for which E = rb e(beta) + l e_perp(beta), l > 0. Returns (beta, l, cos beta,
+    sin beta), or l < 0 inside."""
     e2 = ex * ex + ey * ey
     if e2 <= rb * rb:
-        return 0.0, -1.0
+        return 0.0, -1.0, 1.0, 0.0
     ell = np.sqrt(e2 - rb * rb)
-    return np.arctan2(ey, ex) - np.arctan2(ell, rb), ell
+    # e(beta) is E / |E| turned back by the tangent's angle, whose cosine is rb / |E|
+    cb, sb = (ex * rb + ey * ell) / e2, (ey * rb - ex * ell) / e2
+    return np.arctan2(sb, cb), ell, cb, sb
 
 
 @njit(cache=True)
@@ -90,6 +95,23 @@ def plus_contact(geo, g1, ja1, phi1, th2, g2r, ja2, phi2, grad, hess, info):
     float
         Penetration delta, mm (negative: gap); -1e30 if the flanks cannot touch.
     """
+    a2 = th2 + g2r + ja2
+    return plus_contact_cs(
+        geo, np.cos(g1 + ja1), np.sin(g1 + ja1), np.cos(phi1), np.sin(phi1), g1 + phi1,
+        np.cos(a2), np.sin(a2), np.cos(phi2), np.sin(phi2), th2 + g2r + phi2, grad, hess, info,
+    )
+
+
+@njit(cache=True)
+def plus_contact_cs(geo, u1c, u1s, cp1, sp1, gp1, u2c, u2s, cp2, sp2, gp2, grad, hess, info):
+    """``plus_contact`` from the cosines and sines of its angles, so that a caller that knows
+    them (the static kernel: the joints' directions are fixed during a position's iterations)
+    does not recompute them.
+
+    ``u1`` and ``u2`` are the joints' directions (angles g1 + ja1 and th2 + g2r + ja2), ``cp``,
+    ``sp`` the teeth's rotations' cosines and sines, ``gp1 = g1 + phi1`` and
+    ``gp2 = th2 + g2r + phi2`` (the flanks' base angles less the half base angles).
+    """
     rb1, rb2, a = geo[RB1], geo[RB2], geo[A]
     info[0] = NONE
     grad[3] = 0.0
@@ -98,51 +120,39 @@ def plus_contact(geo, g1, ja1, phi1, th2, g2r, ja2, phi2, grad, hess, info):
         for j in range(3):
             hess[i, j] = 0.0
     # joint positions and carried base circles
-    j1x, j1y = geo[RJ1] * np.cos(g1 + ja1), geo[RJ1] * np.sin(g1 + ja1)
-    c, s = np.cos(phi1), np.sin(phi1)
-    c1x, c1y = j1x + c * (-j1x) - s * (-j1y), j1y + s * (-j1x) + c * (-j1y)
-    ang2 = th2 + g2r
-    j2x, j2y = a + geo[RJ2] * np.cos(ang2 + ja2), geo[RJ2] * np.sin(ang2 + ja2)
-    c, s = np.cos(phi2), np.sin(phi2)
+    j1x, j1y = geo[RJ1] * u1c, geo[RJ1] * u1s
+    c1x, c1y = j1x - cp1 * j1x + sp1 * j1y, j1y - sp1 * j1x - cp1 * j1y
+    j2x, j2y = a + geo[RJ2] * u2c, geo[RJ2] * u2s
     dx, dy = a - j2x, -j2y
-    c2x, c2y = j2x + c * dx - s * dy, j2y + s * dx + c * dy
-    b1 = g1 + geo[PSI1] + phi1
-    b2 = ang2 + geo[PSI2] + phi2
+    c2x, c2y = j2x + cp2 * dx - sp2 * dy, j2y + sp2 * dx + cp2 * dy
+    b1 = gp1 + geo[PSI1]
+    b2 = gp2 + geo[PSI2]
     # flank on flank along the internal common tangent
-    Dx, Dy = c2x - c1x, c2y - c1y
-    d = np.sqrt(Dx * Dx + Dy * Dy)
-    R = rb1 + rb2
-    if d <= R:
+    beta1, lt, mx, my = _tangent_from(c2x - c1x, c2y - c1y, rb1 + rb2)
+    if lt <= 0.0:
         return -1e30
-    ap = np.arccos(R / d)
-    beta1 = np.arctan2(Dy, Dx) - ap
-    lt = d * np.sin(ap)
     t1 = _wrap(b1 - beta1)
     t2 = _wrap(b2 - beta1 - np.pi)
     if t1 < 0.0 or t2 < 0.0:
         return -1e30
-    # derivative vectors dX/dq (rows q = phi1, phi2, theta2) and second derivatives
-    dX = np.zeros((3, 2))
-    d2X = np.zeros((3, 3, 2))
-    db = np.zeros(3)
+    # dX/dq rows (q = phi1, phi2, theta2) as (d0, d1, d2) and the non-zero second derivatives
+    # e00 = d2X/dphi1^2, e11 = d2X/dphi2^2 = e12 = d2X/dphi2 dtheta2, e22 = d2X/dtheta2^2
     if t1 <= geo[TA1] and t2 <= geo[TA2]:
         if t1 < geo[TF1] or t2 < geo[TF2]:
             return -1e30
         delta = rb1 * t1 + rb2 * t2 - lt
-        nx, ny = -np.sin(beta1), np.cos(beta1)  # common normal u, pinion -> gear
-        mx, my = np.cos(beta1), np.sin(beta1)
+        nx, ny = -my, mx  # common normal u, pinion -> gear
         lam = lt
         rx, ry = c1x - j1x, c1y - j1y
-        dX[0, 0], dX[0, 1] = ry, -rx  # -(z x r)
-        d2X[0, 0, 0], d2X[0, 0, 1] = rx, ry
+        d0x, d0y = ry, -rx  # -(z x r)
+        e00x, e00y = rx, ry
         rx, ry = c2x - j2x, c2y - j2y
-        dX[1, 0], dX[1, 1] = _zcross(rx, ry)
-        d2X[1, 1, 0], d2X[1, 1, 1] = -rx, -ry
-        d2X[1, 2, 0], d2X[1, 2, 1] = -rx, -ry
+        d1x, d1y = _zcross(rx, ry)
+        e11x, e11y = -rx, -ry
         rx, ry = c2x - a, c2y
-        dX[2, 0], dX[2, 1] = _zcross(rx, ry)
-        d2X[2, 2, 0], d2X[2, 2, 1] = -rx, -ry
-        db[0], db[1], db[2] = rb1, rb2, rb2
+        d2x, d2y = _zcross(rx, ry)
+        e22x, e22y = -rx, -ry
+        db0, db1 = rb1, rb2
         # theta1 turns the pinion tooth about O1: dX/dtheta1 = -(z x C1')
         g1x, g1y = c1y, -c1x
         d1b = rb1
@@ -154,27 +164,25 @@ def plus_contact(geo, g1, ja1, phi1, th2, g2r, ja2, phi2, grad, hess, info):
     elif t1 > geo[TA1]:
         # the pinion's tip corner on the gear's flank
         px, py = _corner(c1x, c1y, rb1, b1, geo[TA1])
-        beta2, ell = _tangent_from(px - c2x, py - c2y, rb2)
+        beta2, ell, mx, my = _tangent_from(px - c2x, py - c2y, rb2)
         if ell <= 0.0:
             return -1e30
         t2c = _wrap(b2 - beta2)
         if t2c < geo[TF2] or t2c > geo[TA2]:
             return -1e30
         delta = rb2 * t2c - ell
-        nx, ny = -np.sin(beta2), np.cos(beta2)
-        mx, my = np.cos(beta2), np.sin(beta2)
+        nx, ny = -my, mx
         lam = ell
         rx, ry = px - j1x, py - j1y
-        dX[0, 0], dX[0, 1] = _zcross(rx, ry)
-        d2X[0, 0, 0], d2X[0, 0, 1] = -rx, -ry
+        d0x, d0y = _zcross(rx, ry)
+        e00x, e00y = -rx, -ry
         rx, ry = c2x - j2x, c2y - j2y
-        dX[1, 0], dX[1, 1] = ry, -rx
-        d2X[1, 1, 0], d2X[1, 1, 1] = rx, ry
-        d2X[1, 2, 0], d2X[1, 2, 1] = rx, ry
+        d1x, d1y = ry, -rx
+        e11x, e11y = rx, ry
         rx, ry = c2x - a, c2y
-        dX[2, 0], dX[2, 1] = ry, -rx
-        d2X[2, 2, 0], d2X[2, 2, 1] = rx, ry
-        db[1], db[2] = rb2, rb2
+        d2x, d2y = ry, -rx
+        e22x, e22y = rx, ry
+        db0, db1 = 0.0, rb2
         g1x, g1y = _zcross(px, py)  # dE/dtheta1 = z x P1
         d1b = 0.0
         fx, fy = -nx, -ny
@@ -182,42 +190,43 @@ def plus_contact(geo, g1, ja1, phi1, th2, g2r, ja2, phi2, grad, hess, info):
     else:
         # the gear's tip corner on the pinion's flank
         px, py = _corner(c2x, c2y, rb2, b2, geo[TA2])
-        beta1c, ell = _tangent_from(px - c1x, py - c1y, rb1)
+        beta1c, ell, mx, my = _tangent_from(px - c1x, py - c1y, rb1)
         if ell <= 0.0:
             return -1e30
         t1c = _wrap(b1 - beta1c)
         if t1c < geo[TF1] or t1c > geo[TA1]:
             return -1e30
         delta = rb1 * t1c - ell
-        nx, ny = -np.sin(beta1c), np.cos(beta1c)
-        mx, my = np.cos(beta1c), np.sin(beta1c)
+        nx, ny = -my, mx
         lam = ell
         rx, ry = c1x - j1x, c1y - j1y
-        dX[0, 0], dX[0, 1] = ry, -rx
-        d2X[0, 0, 0], d2X[0, 0, 1] = rx, ry
+        d0x, d0y = ry, -rx
+        e00x, e00y = rx, ry
         rx, ry = px - j2x, py - j2y
-        dX[1, 0], dX[1, 1] = _zcross(rx, ry)
-        d2X[1, 1, 0], d2X[1, 1, 1] = -rx, -ry
-        d2X[1, 2, 0], d2X[1, 2, 1] = -rx, -ry
+        d1x, d1y = _zcross(rx, ry)
+        e11x, e11y = -rx, -ry
         rx, ry = px - a, py
-        dX[2, 0], dX[2, 1] = _zcross(rx, ry)
-        d2X[2, 2, 0], d2X[2, 2, 1] = -rx, -ry
-        db[0] = rb1
+        d2x, d2y = _zcross(rx, ry)
+        e22x, e22y = -rx, -ry
+        db0, db1 = rb1, 0.0
         g1x, g1y = c1y, -c1x  # dE/dtheta1 = -(z x C1')
         d1b = rb1
         fx, fy = nx, ny
         kind = TIP2
-    for i in range(3):
-        grad[i] = db[i] - (nx * dX[i, 0] + ny * dX[i, 1])
+    grad[0] = db0 - (nx * d0x + ny * d0y)
+    grad[1] = db1 - (nx * d1x + ny * d1y)
+    grad[2] = db1 - (nx * d2x + ny * d2y)
     grad[3] = d1b - (nx * g1x + ny * g1y)
-    for i in range(3):
-        mi = mx * dX[i, 0] + my * dX[i, 1]
-        for j in range(i, 3):
-            mj = mx * dX[j, 0] + my * dX[j, 1]
-            k0, k1 = (i, j) if i <= j else (j, i)
-            h = -mi * mj / lam - (nx * d2X[k0, k1, 0] + ny * d2X[k0, k1, 1])
-            hess[i, j] = h
-            hess[j, i] = h
+    m0 = mx * d0x + my * d0y
+    m1 = mx * d1x + my * d1y
+    m2 = mx * d2x + my * d2y
+    e11 = nx * e11x + ny * e11y
+    hess[0, 0] = -m0 * m0 / lam - (nx * e00x + ny * e00y)
+    hess[1, 1] = -m1 * m1 / lam - e11
+    hess[2, 2] = -m2 * m2 / lam - (nx * e22x + ny * e22y)
+    hess[0, 1] = hess[1, 0] = -m0 * m1 / lam
+    hess[0, 2] = hess[2, 0] = -m0 * m2 / lam
+    hess[1, 2] = hess[2, 1] = -m1 * m2 / lam - e11
     info[0], info[1], info[2], info[3], info[4] = kind, px, py, fx, fy
     return delta
 

@@ -92,20 +92,30 @@ class SteResult:
                 "min": float(s.min()), "max": float(s.max())}
 
 
-def tooth_window(model: MubocoPR, c_min=0.0, c_max=1.0, margin: float = 0.5):
-    """General contact detection: the driver's teeth k (offsets from the tooth at the start of
-    contact at c = 0) whose drive or back flank can touch for cycle ratios in [c_min, c_max],
-    with ``margin`` base pitches on either side of the theoretical path of contact."""
+def contact_window(model: MubocoPR, margin: float = 0.5) -> np.ndarray:
+    """General contact detection: the ranges of u = c + k (c the cycle ratio, k the driver's
+    tooth offset from the tooth at the start of contact at c = 0) in which a tooth's drive flank
+    ([u0, u1]) or back flank ([u2, u3]) can touch: the theoretical path of contact with
+    ``margin`` base pitches on either side."""
     p = model.mesh_pair
     pb, eps = p.base_pitch, p.contact_ratio
-    lo, hi = -c_max - margin, eps + margin - c_min  # k such that c + k is on the path
     g1 = p.pinion
     mirror = 2.0 * g1.base_radius * (g1.half_base_angle + p.operating_pressure_angle)
-    b_lo = (mirror - p.start_of_contact - p.end_of_contact) / pb - margin - c_max
-    b_hi = (mirror - 2.0 * p.start_of_contact) / pb + margin - c_min
-    kmin = int(np.floor(min(lo, b_lo)))
-    kmax = int(np.ceil(max(hi, b_hi)))
-    return kmin, kmax
+    return np.array([
+        -margin, eps + margin,
+        (mirror - p.start_of_contact - p.end_of_contact) / pb - margin,
+        (mirror - 2.0 * p.start_of_contact) / pb + margin,
+    ])
+
+
+def tooth_window(model: MubocoPR, c_min=0.0, c_max=1.0, margin: float = 0.5):
+    """The driver's teeth k whose drive or back flank can touch for cycle ratios in
+    [c_min, c_max] (see ``contact_window``)."""
+    return _teeth(contact_window(model, margin), c_min, c_max)
+
+
+def _teeth(win, c_min, c_max):
+    return int(np.floor(min(win[0], win[2]) - c_max)), int(np.ceil(max(win[1], win[3]) - c_min))
 
 
 def static_ste(model: MubocoPR, positions: int = 64, xtol: float = 1e-10,
@@ -128,7 +138,8 @@ def static_ste(model: MubocoPR, positions: int = 64, xtol: float = 1e-10,
     geo = geometry_vector(model)
     c = model.contact
     law = law_vector(model)
-    kmin, kmax = tooth_window(model, cycle.min(), cycle.max())
+    win = contact_window(model)
+    kmin, kmax = _teeth(win, cycle.min(), cycle.max())
     nk = kmax - kmin + 1
     theta1 = p.pinion_angle_at_start + cycle * 2.0 * np.pi / p.pinion.teeth
     # first guess: the contact compliance alone; over-estimating the penetration would start
@@ -137,7 +148,8 @@ def static_ste(model: MubocoPR, positions: int = 64, xtol: float = 1e-10,
     te0 = np.sign(model.torque) * (w / c.k_con) ** (1.0 / c.m1)
     phi_init = np.zeros(2 * nk + 1)
     te, th2, F, D, K, _, iters, X = solve_curve(
-        theta1, geo, law, float(model.torque), kmin, nk, te0, xtol, max_iter, phi_init
+        theta1, cycle, win, geo, law, float(model.torque), kmin, nk, te0, xtol, max_iter,
+        phi_init,
     )
     bad = np.flatnonzero(iters < 0)
     if bad.size:

@@ -1,6 +1,7 @@
 """The MUBOCO-PR system: a gear pair, its pseudo-rigid teeth and their laws (mm, N, s, rad)."""
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -58,7 +59,7 @@ class MubocoPR:
                     f"puts the joint at radius {rj:.4g} mm, outside (0, tip radius) of {g.name}",
                 )
 
-    @property
+    @cached_property
     def mesh_pair(self) -> GearPair:
         """The pair in the solver's roles: body 1 is the driver."""
         return self.pair if self.driver == "pinion" else self.pair.swapped()
