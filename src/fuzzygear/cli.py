@@ -303,8 +303,6 @@ def compare(
 def _compare(config, fem_dir):
     import json
 
-    import matplotlib.pyplot as plt
-
     from . import plots
     from .atomic import write_text
     from .config import build_model, load_case
@@ -319,7 +317,7 @@ def _compare(config, fem_dir):
     d = differences(res.ste_um, fem_um)
     # a fem_ste.csv without pair forces (written by hand, or by an older version) has no shares
     d["load_share_rms"] = share_differences(mod_shares, fem_shares) if fem_shares else None
-    fig, (ax, ax2) = plt.subplots(2, 1, figsize=(7, 7), layout="constrained")
+    fig, (ax, ax2) = plots.subplots(2, 1, figsize=(7, 7))
     ax.plot(c, res.ste_um, "o-", label="MUBOCO-PR")
     ax.plot(c, fem_um, "kx--", label="FEM (CalculiX)")
     ax.set_xlabel("mesh cycle ratio")

@@ -407,11 +407,12 @@ def fem_settings(case: CaseConfig):
 def solve_ste(case: CaseConfig, kind=None):
     """The STE of a case by its solver (``kind`` overrides ``solver.kind``)."""
     from .model import static_ste
-    from .model.dynamics import simulate
 
     model = build_model(case)
     s = case.solver
     if (kind or s.kind) == "dynamic":
+        from .model.dynamics import simulate
+
         return simulate(model, dynamic_settings(case), s.positions)
     return static_ste(model, s.positions, s.xtol, s.max_iter)
 

@@ -1,16 +1,22 @@
 """Figures (matplotlib). Every function takes ``ax=None`` and returns the Axes it drew on."""
 
-import matplotlib
-import matplotlib.figure
+import sys
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import matplotlib
+import numpy as np
+from matplotlib.figure import Figure
+
+
+def subplots(*args, figsize=(7, 4), **kw):
+    """(Figure, Axes) like ``pyplot.subplots``, without pyplot: the figure belongs to no GUI
+    and is garbage-collected like any object (and pyplot's import is spared)."""
+    fig = Figure(figsize=figsize, layout="constrained")
+    return fig, fig.subplots(*args, **kw)
 
 
 def _axes(ax, figsize=(7, 4)):
     if ax is None:
-        _, ax = plt.subplots(figsize=figsize, layout="constrained")
+        _, ax = subplots(figsize=figsize)
     return ax
 
 
@@ -81,12 +87,13 @@ def save(ax, path):
     """Save as PNG the figure of ``ax`` (an Axes, or a Figure itself) and close it."""
     from .atomic import atomic_path
 
-    fig = ax if isinstance(ax, matplotlib.figure.Figure) else ax.figure
+    fig = ax if isinstance(ax, Figure) else ax.figure
     try:
         with atomic_path(path) as tmp:  # a kill while drawing leaves no partial PNG
             fig.savefig(tmp, dpi=120, format="png")
     finally:
-        plt.close(fig)
+        if "matplotlib.pyplot" in sys.modules:  # a caller's pyplot figure
+            sys.modules["matplotlib.pyplot"].close(fig)
 
 
 def _grey(mu):
@@ -155,8 +162,7 @@ def plot_membership(res, cycle_ratio, at=0.2, ax=None):
 
 
 def figure_fuzzy_ste(res, cycle_ratio, at=(0.2,)):
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4), layout="constrained",
-                             gridspec_kw={"width_ratios": [1, 2]})
+    fig, axes = subplots(1, 2, figsize=(11, 4), gridspec_kw={"width_ratios": [1, 2]})
     for a in at:
         plot_membership(res, cycle_ratio, a, ax=axes[0])
     plot_fuzzy_bands(res, cycle_ratio, ax=axes[1])
@@ -168,7 +174,7 @@ def plot_influence_levels(res, cycle_ratio, method="paper", ax=None):
     ax = _axes(ax)
     inf = res.influence(method)
     styles = ["-", "--", ":", "-."]
-    cmap = plt.get_cmap("viridis")
+    cmap = matplotlib.colormaps["viridis"]
     m = len(res.mu) - 1
     for i, n in enumerate(res.names):
         for j in range(m):
@@ -183,7 +189,7 @@ def plot_influence_levels(res, cycle_ratio, method="paper", ax=None):
 
 
 def figure_influence_levels(res, cycle_ratio):
-    fig, axes = plt.subplots(2, 1, figsize=(8, 7), layout="constrained", sharex=True)
+    fig, axes = subplots(2, 1, figsize=(8, 7), sharex=True)
     plot_influence_levels(res, cycle_ratio, "paper", axes[0])
     axes[0].set_title("paper Eqs 7-9 per level (depends on parameter units)", fontsize=9)
     plot_influence_levels(res, cycle_ratio, "hanss", axes[1])
