@@ -252,3 +252,14 @@ def test_an_unset_optional_value_can_be_fuzzy(tmp_path):
     longer = model(**{"geometry.pinion.tip_diameter": 156.4})
     assert longer.mean() < crisp.mean()
     assert (longer > 3.0).sum() < (crisp > 3.0).sum()  # positions near the single-pair peak
+
+
+def test_the_pool_is_chosen_only_when_it_finishes_sooner():
+    from fuzzygear.study.schedule import Estimate, choose_workers
+
+    est = Estimate(per_run_s=1e-3, start_s=2.0, compiled=False)
+    cores = os.cpu_count() or 1
+    assert choose_workers(est, 241) == 1  # 0.24 s of runs: a 2 s start-up would not pay
+    assert choose_workers(est, 10**6) == cores  # 1000 s of runs
+    assert choose_workers(est, 241, workers=3) == 3
+    assert est.wall_s(4000, 2) == pytest.approx(2.0 + 2.0)

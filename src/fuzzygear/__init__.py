@@ -5,7 +5,11 @@ N/mm or N mm/rad, mass in tonnes, stress in MPa. Static transmission error is re
 micrometres.
 """
 
-from .errors import ConvergenceError, InputError
+import time
+
+IMPORTED_AT = time.perf_counter()  # a worker's start-up is estimated from it (study.schedule)
+
+from .errors import ConvergenceError, InputError  # noqa: E402
 
 __version__ = "0.1.0"
 __all__ = ["ConvergenceError", "InputError", "__version__"]

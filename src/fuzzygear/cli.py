@@ -141,14 +141,19 @@ def study(
     fem_dir: Annotated[Path | None, typer.Option(
         "--fem", help="folder of a `fuzzygear fem` run, drawn over the runs (Fig 5) and "
         "reported against the fuzzy STE")] = None,
+    verbose: Annotated[bool, typer.Option("--verbose", help="print the wall time of each "
+                                          "phase")] = False,
 ):
-    """Run or resume a fuzzy study (transformation method over MUBOCO-PR STE curves)."""
+    """Run or resume a fuzzy study (transformation method over MUBOCO-PR STE curves).
+
+    Without --workers, a study whose runs take less than a worker's start-up runs in this
+    process; a larger one on all cores."""
     if workers is not None and scheduler:
         _fail(InputError("--workers", "give --workers or --scheduler, not both"), 2)
     if plan:
         _guard(_plan, config, out, workers)
     else:
-        _guard(_study, config, out, workers, scheduler, quiet, new, fem_dir)
+        _guard(_study, config, out, workers, scheduler, quiet, new, fem_dir, verbose)
 
 
 def _plan(config, out, workers):
@@ -184,15 +189,18 @@ def _plan(config, out, workers):
                   f"{todo * per / n:.1f} s on {n} workers (plus start-up, figures and report)")
 
 
-def _study(config, out, workers, scheduler, quiet, new, fem_dir):
+def _study(config, out, workers, scheduler, quiet, new, fem_dir, verbose):
     import sys as _sys
+    import time
 
     import numpy as np
 
     from .plots import membership_at
     from .study.config import load_study
     from .study.execution import study_executor
-    from .study.runner import run_study, study_folder
+    from .study.model import SteModel
+    from .study.runner import pending_runs, run_study, study_folder
+    from .study.schedule import choose_workers, measure
 
     cfg = load_study(config)
     text = Path(config).read_text()
@@ -201,11 +209,23 @@ def _study(config, out, workers, scheduler, quiet, new, fem_dir):
         table = _read_fem(fem_dir, cfg.load.torque)
         fem = (table.cycle_ratio, table.ste_um)
     # the folder is checked and locked before any worker starts: a refusal is one line
-    with study_folder(cfg, out, new), study_executor(workers, scheduler) as (ex, where):
-        _sys.stderr.write(f"running on {where}\n")
-        oc = run_study(cfg, out, ex, where, quiet=quiet, new=new, config_text=text, fem=fem,
-                       locked=True)
+    with study_folder(cfg, out, new):
+        t0 = time.perf_counter()
+        if not scheduler:
+            # the first call compiles the kernels if the cache is cold: here, once
+            est = measure(SteModel.from_case(cfg.case))
+            todo = pending_runs(cfg, None if new else out)
+            workers = choose_workers(est, todo, workers)
+        warm = time.perf_counter() - t0
+        with study_executor(workers, scheduler) as (ex, where):
+            _sys.stderr.write(f"running on {where}\n")
+            oc = run_study(cfg, out, ex, where, quiet=quiet, new=new, config_text=text,
+                           fem=fem, locked=True)
     res = oc.result
+    if verbose:
+        phases = {"kernels and estimate": warm, **oc.phases}
+        console.print("phases (s): " + ", ".join(f"{k} {v:.2f}" for k, v in phases.items()),
+                      soft_wrap=True)
     console.print(f"{res.n_evaluations} distinct evaluations: {oc.evaluated_now} run now, "
                   f"{oc.reused} reused from the run log, {len(res.failures)} failed; "
                   f"wall time {oc.wall_s:.2f} s ({oc.where})")

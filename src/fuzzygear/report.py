@@ -78,6 +78,9 @@ def write_report(outcome, cfg, path, config_text=""):
         [[res.plan.n_combinations, res.n_evaluations, outcome.evaluated_now, outcome.reused,
           outcome.retried, res.n_evaluations - st, f"{outcome.wall_s:.2f}",
           f"{outcome.model_wall_s:.2f}", outcome.where]]))
+    if outcome.phases:
+        parts.append(_table(["phase", "wall time (s)"],
+                            [[k, f"{v:.2f}"] for k, v in outcome.phases.items()]))
     parts.append("<h2>Figures</h2>")
     for key, cap in (("runs", "STE of every run, grey by membership level (Fig 5)"),
                      ("fuzzy", "Membership function and fuzzy STE along the cycle (Fig 6)"),

@@ -79,5 +79,5 @@ def write_dataset(outcome, cfg, path):
     from ..atomic import atomic_path
 
     with atomic_path(path) as tmp:
-        ds.to_netcdf(tmp)
+        ds.to_netcdf(tmp, engine="scipy")
     return path

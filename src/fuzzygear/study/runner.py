@@ -30,6 +30,7 @@ class StudyOutcome:
     where: str
     files: dict
     fem: tuple | None = None  # FE reference (cycle_ratio, ste_um), shown with the results
+    phases: dict = None  # wall time of each phase, s (evaluations, dataset, figures, report)
 
 
 def make_plan(cfg: StudyConfig):
@@ -81,7 +82,21 @@ def run_study(cfg: StudyConfig, out, executor=None, where="in-process", quiet=Tr
                            fem, t0)
 
 
+def pending_runs(cfg: StudyConfig, out=None) -> int:
+    """How many of the study's evaluations the run log in ``out`` lacks (all: ``out=None``)."""
+    plan = make_plan(cfg)
+    path = Path(out or ".") / "runlog.sqlite"
+    if out is None or not path.exists():
+        return plan.n_evaluations
+    log = RunLog(path, cfg.fingerprint())
+    try:
+        return len(_todo(plan, log))
+    finally:
+        log.close()
+
+
 def _run_locked(cfg, out, executor, where, quiet, new, config_text, outputs, model, fem, t0):
+    phases = {}
     plan = make_plan(cfg)
     ste = SteModel.from_case(cfg.case)
     model = model or ste
@@ -116,40 +131,89 @@ def _run_locked(cfg, out, executor, where, quiet, new, config_text, outputs, mod
                 evaluated += len(todo)
         finally:
             prog.close()
+        phases["evaluations"] = time.perf_counter() - t0
+        t1 = time.perf_counter()
         results = log.results(names, plan.points)
         stats = log.stats()
     finally:
         log.close()
     res = reduce(plan, results)
+    phases["transformation"] = time.perf_counter() - t1
     outcome = StudyOutcome(
         result=res, cycle_ratio=ste.cycle_ratio(), evaluated_now=evaluated, reused=reused,
         retried=retried, wall_s=0.0,
         model_wall_s=sum(s["wall_s"] for s in stats.values()), where=where, files={}, fem=fem,
+        phases=phases,
     )
     if outputs:
-        from .export import write_dataset
-
-        outcome.files["dataset"] = write_dataset(outcome, cfg, out / "study.nc")
-        outcome.files.update(write_figures(outcome, cfg, out))
-        outcome.wall_s = time.perf_counter() - t0  # the report states the time up to itself
-        from ..report import write_report
-
-        outcome.files["report"] = write_report(outcome, cfg, out / "report.html", config_text)
+        _write_outputs(outcome, cfg, out, config_text, quiet, t0)
     outcome.wall_s = time.perf_counter() - t0
     return outcome
 
 
-def write_figures(outcome, cfg, out):
+def _write_outputs(outcome, cfg, out, config_text, quiet, t0):
+    import sys
+
+    from ..report import write_report
+    from .export import write_dataset
+
+    def phase(name, what, fn):
+        if not quiet:
+            sys.stderr.write(f"writing {what}\n")
+        t = time.perf_counter()
+        got = fn()
+        outcome.phases[name] = time.perf_counter() - t
+        return got
+
+    outcome.files["dataset"] = phase("dataset", out / "study.nc",
+                                     lambda: write_dataset(outcome, cfg, out / "study.nc"))
+    outcome.files.update(phase("figures", "figures", lambda: write_figures(outcome, cfg, out)))
+    outcome.wall_s = time.perf_counter() - t0  # the report states the time up to itself
+    outcome.files["report"] = phase(
+        "report", out / "report.html",
+        lambda: write_report(outcome, cfg, out / "report.html", config_text))
+
+
+FIGURES = {"runs": "fig5_runs.png", "fuzzy": "fig6_fuzzy_ste.png",
+           "influence_levels": "fig7_influence_levels.png", "influence": "fig8_influence.png"}
+
+
+def _draw(key, res, c, at, fem, path):
     from .. import plots
 
+    fig = {"runs": lambda: plots.plot_runs(res, c, fem=fem),
+           "fuzzy": lambda: plots.figure_fuzzy_ste(res, c, at),
+           "influence_levels": lambda: plots.figure_influence_levels(res, c),
+           "influence": lambda: plots.plot_influence(res, c)}[key]()
+    plots.save(fig, path)
+    return path
+
+
+def _die_with_parent():
+    """A figure process must not outlive a killed study (Linux; elsewhere a no-op)."""
+    try:
+        import ctypes
+        import signal
+
+        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        pass
+
+
+def write_figures(outcome, cfg, out):
+    """Figs 5-8 into ``out``. On a multi-core machine they are drawn at once by forked
+    processes, which inherit this one's imports (matplotlib's rendering is what costs)."""
+    import multiprocessing as mp
+    import os
+    from concurrent.futures import ProcessPoolExecutor
+
     res, c = outcome.result, outcome.cycle_ratio
-    files = {}
-    files["runs"] = out / "fig5_runs.png"
-    plots.save(plots.plot_runs(res, c, fem=outcome.fem), files["runs"])
-    files["fuzzy"] = out / "fig6_fuzzy_ste.png"
-    plots.save(plots.figure_fuzzy_ste(res, c, cfg.study.membership_at), files["fuzzy"])
-    files["influence_levels"] = out / "fig7_influence_levels.png"
-    plots.save(plots.figure_influence_levels(res, c), files["influence_levels"])
-    files["influence"] = out / "fig8_influence.png"
-    plots.save(plots.plot_influence(res, c), files["influence"])
-    return files
+    args = {k: (k, res, c, tuple(cfg.study.membership_at), outcome.fem, out / name)
+            for k, name in FIGURES.items()}
+    n = min(len(args), os.cpu_count() or 1)
+    if n < 2 or "fork" not in mp.get_all_start_methods():
+        return {k: _draw(*a) for k, a in args.items()}
+    with ProcessPoolExecutor(n, mp_context=mp.get_context("fork"),
+                             initializer=_die_with_parent) as ex:
+        futures = {k: ex.submit(_draw, *a) for k, a in args.items()}
+        return {k: f.result() for k, f in futures.items()}

@@ -1,0 +1,63 @@
+"""How many local workers a study is worth: a pool pays each worker's start-up (imports and the
+compiled kernels' loading) before its first result, so a study whose runs take less than that
+runs faster in this process.
+
+The first evaluation here also compiles the kernels if the numba cache is cold, once: the pool's
+workers then load them from the cache instead of each compiling them.
+"""
+
+import os
+import time
+from dataclasses import dataclass
+
+import fuzzygear
+
+# a worker's start-up when this process compiled the kernels and so never timed their loading
+COLD_WORKER_START_S = 1.5
+
+
+@dataclass(frozen=True)
+class Estimate:
+    """Time per evaluation and a worker's start-up, measured in this process (s)."""
+
+    per_run_s: float
+    start_s: float
+    compiled: bool
+
+    def wall_s(self, runs: int, workers: int) -> float:
+        """Expected wall time of ``runs`` evaluations on ``workers`` local workers, s."""
+        if workers <= 1:
+            return runs * self.per_run_s
+        return self.start_s + runs * self.per_run_s / workers
+
+
+def measure(model, calls: int = 3) -> Estimate:
+    """Call ``model()`` once (loading or compiling its kernels), then time ``calls`` more."""
+    t0 = time.perf_counter()
+    model()
+    first = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    for _ in range(calls):
+        model()
+    per = (time.perf_counter() - t0) / calls
+    compiled = first > 10 * max(per, 1e-3) and _compiled_now()
+    # a worker imports what this process imported and loads the kernels: the time since
+    # fuzzygear's import plus the first call, less any compilation
+    start = time.perf_counter() - fuzzygear.IMPORTED_AT - calls * per
+    if compiled:
+        start = start - first + COLD_WORKER_START_S
+    return Estimate(per, max(start, 0.0), compiled)
+
+
+def _compiled_now() -> bool:
+    from ..model._static_kernel import solve_curve
+
+    return bool(solve_curve.stats.cache_misses)
+
+
+def choose_workers(est: Estimate, runs: int, workers=None) -> int:
+    """``workers`` if given; else 1 or all cores, whichever finishes ``runs`` sooner."""
+    if workers is not None:
+        return workers
+    cores = os.cpu_count() or 1
+    return cores if est.wall_s(runs, cores) < est.wall_s(runs, 1) else 1
