@@ -263,3 +263,17 @@ def test_the_pool_is_chosen_only_when_it_finishes_sooner():
     assert choose_workers(est, 10**6) == cores  # 1000 s of runs
     assert choose_workers(est, 241, workers=3) == 3
     assert est.wall_s(4000, 2) == pytest.approx(2.0 + 2.0)
+
+
+def test_law_values_replaced_in_the_built_model_equal_a_rebuilt_config():
+    """SteModel replaces law and load values in the case's built model (no config rebuild):
+    the curve must be the one the config route gives, bit for bit, beside a geometry value."""
+    from fuzzygear.config import solve_ste
+
+    case = load_study(PAPER).case
+    model = SteModel.from_case(case)
+    values = {"model.tooth.k_phi": 1.7e7, "model.contact.k_con": 2.3e6, "load.torque": 7.5e4,
+              "model.tooth.joint_radius_offset": 0.3, "geometry.backlash": 0.06}
+    expect = solve_ste(case.with_values(values)).ste_um
+    assert np.array_equal(model(**values), expect)
+    assert not np.array_equal(model(**{**values, "load.torque": 8e4}), expect)

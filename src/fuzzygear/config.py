@@ -406,9 +406,13 @@ def fem_settings(case: CaseConfig):
 
 def solve_ste(case: CaseConfig, kind=None):
     """The STE of a case by its solver (``kind`` overrides ``solver.kind``)."""
+    return solve_model(case, build_model(case), kind)
+
+
+def solve_model(case: CaseConfig, model: MubocoPR, kind=None):
+    """The STE of ``model`` by the solver of ``case`` (``kind`` overrides ``solver.kind``)."""
     from .model import static_ste
 
-    model = build_model(case)
     s = case.solver
     if (kind or s.kind) == "dynamic":
         from .model.dynamics import simulate

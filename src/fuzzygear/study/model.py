@@ -5,17 +5,51 @@ workers; each worker parses the case once.
 """
 
 import json
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import lru_cache
 
 import numpy as np
 
-from ..config import CaseConfig, solve_ste, validate
+from ..config import CaseConfig, build_model, solve_model, validate
+
+# leaves that only change the model's laws or load: a run replaces them in the case's built
+# model instead of re-validating the config and rebuilding the gear pair (load_study has
+# checked that every value between the support ends makes a valid model)
+_LAW = {f"model.tooth.{k}": ("tooth", k) for k in (
+    "k_phi", "c_phi", "n_kphi", "n_cphi", "T0", "phi0", "joint_radius_offset", "joint_angle")}
+_LAW |= {f"model.contact.{k}": ("contact", k) for k in ("k_con", "c_con", "m1", "m2", "m3")}
+_LAW["load.torque"] = ("torque", None)
 
 
 @lru_cache(maxsize=8)
 def _case(case_json: str) -> CaseConfig:
     return validate(CaseConfig, json.loads(case_json))
+
+
+@lru_cache(maxsize=64)
+def _built(case_json: str, others: tuple):
+    """The model of the case with the leaves ``others`` ((path, value), ...) replaced."""
+    case = _case(case_json)
+    case = case.with_values(dict(others)) if others else case
+    return case, build_model(case)
+
+
+def _analytic(case: CaseConfig) -> bool:
+    return "analytic" in (case.model.tooth.k_phi, case.model.contact.k_con)
+
+
+def _with_laws(model, laws: dict):
+    tooth, contact, torque = {}, {}, model.torque
+    for path, v in laws.items():
+        part, key = _LAW[path]
+        if part == "tooth":
+            tooth[key] = v
+        elif part == "contact":
+            contact[key] = v
+        else:
+            torque = v
+    return replace(model, tooth=replace(model.tooth, **tooth),
+                   contact=replace(model.contact, **contact), torque=torque)
 
 
 @dataclass(frozen=True)
@@ -40,6 +74,9 @@ class SteModel:
         return np.arange(n) / n
 
     def __call__(self, **values) -> np.ndarray:
-        case = self.case.with_values(values) if values else self.case
-        res = solve_ste(case)
+        fast = {} if _analytic(self.case) else {k: float(v) for k, v in values.items()
+                                                if k in _LAW}
+        others = tuple(sorted((k, v) for k, v in values.items() if k not in fast))
+        case, model = _built(self.case_json, others)
+        res = solve_model(case, _with_laws(model, fast) if fast else model)
         return getattr(res, "ste", res).ste_um

@@ -125,7 +125,7 @@ def _run_locked(cfg, out, executor, where, quiet, new, config_text, outputs, mod
                 rows = plan.points[todo]
                 # in-process every evaluation is committed as it finishes; pools get small
                 # batches (committed as each returns) to keep the per-task overhead low
-                size = 1 if executor is None else max(1, min(16, len(rows) // 64))
+                size = 1 if executor is None else max(1, min(128, len(rows) // 64))
                 evaluate(model, names, rows, executor, chunksize=size, callback=record(rows),
                          keep=False)
                 evaluated += len(todo)
