@@ -9,6 +9,7 @@
     python bench/bench_study.py [--skip-large]
 """
 
+import os
 import resource
 import subprocess
 import sys
@@ -27,16 +28,11 @@ values = [-0.5, 0.0, 0.5]
 values = [0.05, 0.07, 0.09]
 """
 
-PEAK = ("import resource,runpy,sys;sys.argv=['fuzzygear']+sys.argv[1:];"
-        "exec('try:\\n runpy.run_module(\"fuzzygear.cli\", run_name=\"__main__\")\\n"
-        "except SystemExit: pass');"
-        "sys.stderr.write('PEAK_KB %d\\n' % resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)")
-
-
 def run(cfg, out):
     t0 = time.perf_counter()
-    p = subprocess.run([sys.executable, "-c", PEAK, "study", str(cfg), "--out", str(out),
-                        "--quiet"], capture_output=True, text=True)
+    p = subprocess.run([sys.executable, "-m", "fuzzygear.cli", "study", str(cfg), "--out",
+                        str(out), "--quiet"], capture_output=True, text=True,
+                       env={**os.environ, "FUZZYGEAR_REPORT_PEAK": "1"})
     wall = time.perf_counter() - t0
     if p.returncode != 0:
         raise SystemExit(p.stderr)

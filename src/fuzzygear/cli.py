@@ -467,10 +467,31 @@ def _validate(folder, parameters, markdown):
 
 
 def main():
+    """The console entry point. It ends the process without the interpreter's teardown of
+    numba, scipy, matplotlib and xarray (about a second here): every output is closed and
+    renamed into place, the run log committed and closed, the pools shut down, before."""
     try:
         app()
+        code = 0
     except KeyboardInterrupt:
-        sys.exit(130)
+        code = 130
+    except SystemExit as exc:
+        code = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
+    _exit(code)
+
+
+def _exit(code):
+    import logging
+    import os
+
+    if os.environ.get("FUZZYGEAR_REPORT_PEAK"):  # for bench/bench_study.py
+        import resource
+
+        sys.stderr.write(f"PEAK_KB {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss}\n")
+    logging.shutdown()
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)
 
 
 if __name__ == "__main__":

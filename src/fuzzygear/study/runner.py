@@ -123,9 +123,10 @@ def _run_locked(cfg, out, executor, where, quiet, new, config_text, outputs, mod
                 if len(todo) == 0:
                     break
                 rows = plan.points[todo]
-                # in-process every evaluation is committed as it finishes; pools get small
-                # batches (committed as each returns) to keep the per-task overhead low
-                size = 1 if executor is None else max(1, min(128, len(rows) // 64))
+                # results are committed a chunk at a time as each chunk returns: in-process
+                # small chunks (a crash loses a few milliseconds of runs, a commit per run
+                # would cost as much as the run), for pools larger ones (per-task overhead)
+                size = 8 if executor is None else max(1, min(128, len(rows) // 64))
                 evaluate(model, names, rows, executor, chunksize=size, callback=record(rows),
                          keep=False)
                 evaluated += len(todo)
