@@ -18,6 +18,8 @@ general detection's window, 14 unknowns, about 3 Newton iterations a position):
   play are solved for (the others sit at their free angle, which is their exact solution).
 """
 
+import math
+
 import numpy as np
 from numba import njit
 
@@ -65,25 +67,25 @@ def _solve(A, b, out, W):
 G1, U1C, U1S, G2R, U2C, U2S = range(6)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _Position(nk, nslot):
     return np.zeros((6, max(nk, nslot)))
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _driven_joints(geo, kmin, nk, pos):
     for s in range(2 * nk):
         k = kmin + s // 2
         jg = 1 - k if s % 2 == 1 else -k
-        g = np.pi + geo[EPS2] + 2.0 * np.pi * jg / geo[Z2]
-        pos[G2R, s], pos[U2C, s], pos[U2S, s] = g, np.cos(g + geo[JA2]), np.sin(g + geo[JA2])
+        g = math.pi + geo[EPS2] + 2.0 * math.pi * jg / geo[Z2]
+        pos[G2R, s], pos[U2C, s], pos[U2S, s] = g, math.cos(g + geo[JA2]), math.sin(g + geo[JA2])
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _driver_joints(geo, th1, kmin, nk, pos):
     for i in range(nk):
-        g = th1 + 2.0 * np.pi * (kmin + i) / geo[Z1]
-        pos[G1, i], pos[U1C, i], pos[U1S, i] = g, np.cos(g + geo[JA1]), np.sin(g + geo[JA1])
+        g = th1 + 2.0 * math.pi * (kmin + i) / geo[Z1]
+        pos[G1, i], pos[U1C, i], pos[U1S, i] = g, math.cos(g + geo[JA1]), math.sin(g + geo[JA1])
 
 
 @njit(cache=True)
@@ -99,7 +101,7 @@ def _slot(geo, s, x, nk, pos, ct, st, grad, hess, info, idx):
     u2c = ct * pos[U2C, s] - st * pos[U2S, s]
     u2s = st * pos[U2C, s] + ct * pos[U2S, s]
     gp1, gp2 = pos[G1, i] + phi1, x[0] + pos[G2R, s] + phi2
-    c1, s1, c2, s2 = np.cos(phi1), np.sin(phi1), np.cos(phi2), np.sin(phi2)
+    c1, s1, c2, s2 = math.cos(phi1), math.sin(phi1), math.cos(phi2), math.sin(phi2)
     if not back:
         return plus_contact_cs(geo, pos[U1C, i], pos[U1S, i], c1, s1, gp1, u2c, u2s, c2, s2,
                                gp2, grad, hess, info)
@@ -132,7 +134,7 @@ def solve_curve(theta1s, cycles, win, geo, law, torque, kmin, nk, te_guess, xtol
     n = 1 + nk + nk + 1
     rb1, rb2 = geo[0], geo[1]
     kphi, nkp, t0, phi0, kc, m1 = law[KPHI], law[NKPHI], law[T0], law[PHI0], law[KCON], law[M1]
-    free = phi0 + np.sign(t0) * (np.abs(t0) / kphi) ** (1.0 / nkp)
+    free = phi0 + math.copysign((abs(t0) / kphi) ** (1.0 / nkp), t0)
     te = np.zeros(npos)
     th2 = np.zeros(npos)
     Fo = np.zeros((npos, nslot))
@@ -211,7 +213,7 @@ def solve_curve(theta1s, cycles, win, geo, law, torque, kmin, nk, te_guess, xtol
                     step = max(step, abs(dx[a]) * rb2)
                     r0 += r[a] * r[a]
                     nrm += dx[a] * dx[a]
-                if np.sqrt(r0) <= ftol and step <= xtol:
+                if math.sqrt(r0) <= ftol and step <= xtol:
                     # the last correction is below the tolerance; applied, it leaves the state
                     # accurate to its square
                     for a in range(m):
@@ -225,7 +227,7 @@ def solve_curve(theta1s, cycles, win, geo, law, torque, kmin, nk, te_guess, xtol
                 # very stiff contact (a large residual after a good step) does not stall it.
                 # The trial point is assembled with its Jacobian: accepted, it is the next
                 # iterate's.
-                nrm = np.sqrt(nrm)
+                nrm = math.sqrt(nrm)
                 for a in range(m):
                     for b in range(m):
                         J0[a, b] = J[a, b]
@@ -243,7 +245,7 @@ def solve_curve(theta1s, cycles, win, geo, law, torque, kmin, nk, te_guess, xtol
                     nbar = 0.0
                     for a in range(m):
                         nbar += dbar[a] * dbar[a]
-                    if np.sqrt(nbar) <= (1.0 - 0.25 * lam) * nrm or lam < 1e-4:
+                    if math.sqrt(nbar) <= (1.0 - 0.25 * lam) * nrm or lam < 1e-4:
                         break
                     lam *= 0.5
                 for a in range(m):
@@ -277,7 +279,7 @@ def solve_curve(theta1s, cycles, win, geo, law, torque, kmin, nk, te_guess, xtol
     return te, th2, Fo, Do, Ko, Po, iters, Xo
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _reduce(cand, nk, loc, glo):
     """Unknowns of the reduced system: theta2 and the teeth of the slots in ``cand``; ``loc``
     maps x's indices to the reduced ones (-1: not in it), ``glo`` back. Returns their number."""
@@ -311,7 +313,7 @@ def _assemble(x, geo, law, torque, nk, cand, loc, glo, m, free, pos, r, J, dl, k
         for b in range(m):
             J[a, b] = 0.0
     r[0] = -torque
-    ct, st = np.cos(x[0]), np.sin(x[0])
+    ct, st = math.cos(x[0]), math.sin(x[0])
     active = 0
     loaded = 0  # bit mask over the reduced unknowns
     for s in range(cand.shape[0]):
@@ -337,8 +339,8 @@ def _assemble(x, geo, law, torque, nk, cand, loc, glo, m, free, pos, r, J, dl, k
         xa = x[glo[a]]
         if loaded & (1 << a):
             dphi = xa - phi0
-            r[a] += kphi * np.sign(dphi) * np.abs(dphi) ** nkp - t0
-            ad = np.abs(dphi)
+            r[a] += kphi * math.copysign(abs(dphi) ** nkp, dphi) - t0
+            ad = abs(dphi)
             J[a, a] += kphi if nkp == 1.0 else kphi * nkp * max(ad, 1e-12) ** (nkp - 1.0)
         else:
             r[a] = (xa - free) * kphi
@@ -350,7 +352,7 @@ def _assemble(x, geo, law, torque, nk, cand, loc, glo, m, free, pos, r, J, dl, k
 def _sweep(x, geo, nk, pos, near, skip, dl, kinds, pts, grad, hess, info, idx):
     """The slots of the window near the path of contact (``near``) and not in ``skip`` at
     state x: penetrations, kinds and contact points. The others cannot touch."""
-    ct, st = np.cos(x[0]), np.sin(x[0])
+    ct, st = math.cos(x[0]), math.sin(x[0])
     for s in range(2 * nk):
         if skip[s]:
             continue
@@ -362,7 +364,7 @@ def _sweep(x, geo, nk, pos, near, skip, dl, kinds, pts, grad, hess, info, idx):
         pts[s, 0], pts[s, 1] = info[1], info[2]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _close_gap(x, geo, torque, kc, nslot, dl, kinds, near, cand, guard):
     """No pair touches: turn the gear until the flanks on the loaded side touch (``dl`` and
     ``kinds`` from a sweep at x); those flanks join the slots in play."""

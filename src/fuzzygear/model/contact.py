@@ -19,7 +19,8 @@ The functions work in a frame where the flanks in question are the teeth's "+" f
 ("-") flanks are evaluated in the mirror image (y -> -y, all angles negated).
 """
 
-import numpy as np
+import math
+
 from numba import njit
 
 # layout of the geometry vector handed to the kernels
@@ -31,9 +32,9 @@ NONE, FLANK, TIP1, TIP2 = 0, 1, 2, 3  # contact kinds: none, flank-flank, pinion
 
 @njit(cache=True, inline="always")
 def _wrap(x):
-    if -np.pi <= x < np.pi:  # the usual case, exact
+    if -math.pi <= x < math.pi:  # the usual case, exact
         return x
-    return (x + np.pi) % (2.0 * np.pi) - np.pi
+    return (x + math.pi) % (2.0 * math.pi) - math.pi
 
 
 @njit(cache=True, inline="always")
@@ -47,8 +48,8 @@ def _corner(cx, cy, rb, b, ta):
     """Tip corner of the "+" flank of a tooth whose carried base circle is (cx, cy, rb)."""
     beta = b - ta
     return (
-        cx + rb * (np.cos(beta) - ta * np.sin(beta)),
-        cy + rb * (np.sin(beta) + ta * np.cos(beta)),
+        cx + rb * (math.cos(beta) - ta * math.sin(beta)),
+        cy + rb * (math.sin(beta) + ta * math.cos(beta)),
     )
 
 
@@ -60,10 +61,10 @@ def _tangent_from(ex, ey, rb):
     e2 = ex * ex + ey * ey
     if e2 <= rb * rb:
         return 0.0, -1.0, 1.0, 0.0
-    ell = np.sqrt(e2 - rb * rb)
+    ell = math.sqrt(e2 - rb * rb)
     # e(beta) is E / |E| turned back by the tangent's angle, whose cosine is rb / |E|
     cb, sb = (ex * rb + ey * ell) / e2, (ey * rb - ex * ell) / e2
-    return np.arctan2(sb, cb), ell, cb, sb
+    return math.atan2(sb, cb), ell, cb, sb
 
 
 @njit(cache=True)
@@ -96,9 +97,11 @@ def plus_contact(geo, g1, ja1, phi1, th2, g2r, ja2, phi2, grad, hess, info):
         Penetration delta, mm (negative: gap); -1e30 if the flanks cannot touch.
     """
     a2 = th2 + g2r + ja2
+    u1 = g1 + ja1
     return plus_contact_cs(
-        geo, np.cos(g1 + ja1), np.sin(g1 + ja1), np.cos(phi1), np.sin(phi1), g1 + phi1,
-        np.cos(a2), np.sin(a2), np.cos(phi2), np.sin(phi2), th2 + g2r + phi2, grad, hess, info,
+        geo, math.cos(u1), math.sin(u1), math.cos(phi1), math.sin(phi1), g1 + phi1,
+        math.cos(a2), math.sin(a2), math.cos(phi2), math.sin(phi2), th2 + g2r + phi2, grad, hess,
+        info,
     )
 
 
@@ -132,7 +135,7 @@ def plus_contact_cs(geo, u1c, u1s, cp1, sp1, gp1, u2c, u2s, cp2, sp2, gp2, grad,
     if lt <= 0.0:
         return -1e30
     t1 = _wrap(b1 - beta1)
-    t2 = _wrap(b2 - beta1 - np.pi)
+    t2 = _wrap(b2 - beta1 - math.pi)
     if t1 < 0.0 or t2 < 0.0:
         return -1e30
     # dX/dq rows (q = phi1, phi2, theta2) as (d0, d1, d2) and the non-zero second derivatives
@@ -269,6 +272,6 @@ def slot_contact(geo, slot, q, th1, kmin, nk, grad, hess, info, idx):
     idx[0] = 1 + i
     idx[1] = 1 + nk + (jg + kmax)
     idx[2] = 0
-    g1 = th1 + 2.0 * np.pi * k / geo[Z1]
-    g2r = np.pi + geo[EPS2] + 2.0 * np.pi * jg / geo[Z2]
+    g1 = th1 + 2.0 * math.pi * k / geo[Z1]
+    g2r = math.pi + geo[EPS2] + 2.0 * math.pi * jg / geo[Z2]
     return flank_contact(geo, back, g1, q[idx[0]], q[0], g2r, q[idx[1]], grad, hess, info)
