@@ -113,7 +113,14 @@ def test_sweep_peaks_at_the_mesh_natural_frequency(paper_case):
 
     k, meq, _ = mesh_properties(model, s)
     w_speed = np.sqrt(k / meq) / model.pair.pinion.teeth
-    res = speed_sweep(model, w_speed * np.linspace(0.7, 1.3, 7), s, settle=10, read=2,
-                      positions=16)
+    from concurrent.futures import ThreadPoolExecutor
+
+    speeds = w_speed * np.linspace(0.7, 1.3, 7)
+    with ThreadPoolExecutor(2) as ex:
+        res = speed_sweep(model, speeds, s, settle=10, read=2, positions=16, executor=ex,
+                          rtol=1e-4)
     assert res.peak_mesh_frequency == pytest.approx(res.natural_frequency, rel=0.1)
     assert res.dte_rms.max() > 1.5 * res.dte_rms[[0, -1]].max()
+    # the speeds come back in their own places, whatever order they finish in
+    one = speed_sweep(model, speeds[[4, 0]], s, settle=10, read=2, positions=16, rtol=1e-4)
+    assert np.array_equal(one.dte_rms, res.dte_rms[[4, 0]])

@@ -402,13 +402,18 @@ def sweep(
     out: Annotated[Path, typer.Option("--out", help="output folder")] = Path("out/sweep"),
     settle: Annotated[int, typer.Option("--settle", help="mesh cycles before reading")] = 30,
     read: Annotated[int, typer.Option("--read", help="mesh cycles read")] = 4,
+    workers: Annotated[int | None, typer.Option("--workers", help="speeds run at once "
+                                                "(default: all cores)")] = None,
+    quiet: Annotated[bool, typer.Option("--quiet", help="plain progress lines, no bar")] = False,
+    rtol: Annotated[float, typer.Option("--rtol", help="integrator relative tolerance")] = 1e-3,
 ):
     """Dynamic transmission error and mesh-force factor against pinion speed."""
-    _guard(_sweep, config, speeds, out, settle, read)
+    _guard(_sweep, config, speeds, out, settle, read, workers, quiet, rtol)
 
 
-def _sweep(config, speeds, out, settle, read):
+def _sweep(config, speeds, out, settle, read, workers, quiet, rtol):
     import csv
+    import os
 
     import numpy as np
 
@@ -422,13 +427,23 @@ def _sweep(config, speeds, out, settle, read):
         raise InputError("--speeds", "speeds must be positive")
     if settle < 1 or read < 1:
         raise InputError("--settle", "settle and read must be at least 1 cycle")
+    if not 0 < rtol < 1:
+        raise InputError("--rtol", f"must lie in (0, 1), got {rtol:g}")
+    from .study.execution import study_executor
+    from .study.progress import Progress
+
     case = load_case(config)
     model = build_model(case)
-
-    def progress(i, n):
-        sys.stderr.write(f"speed {i}/{n} done\n")
-
-    res = speed_sweep(model, w, dynamic_settings(case), settle, read, progress=progress)
+    n = min(workers or os.cpu_count() or 1, w.size)
+    with study_executor(n, preload="fuzzygear.model.sweep") as (ex, where):
+        sys.stderr.write(f"{w.size} speeds on {where}\n")
+        bar = Progress(w.size, quiet=quiet, what="speeds")
+        try:
+            res = speed_sweep(model, w, dynamic_settings(case), settle, read,
+                              progress=lambda i, _: bar.advance(i - bar.done), executor=ex,
+                              rtol=rtol)
+        finally:
+            bar.close()
     output_folder(out)
     with atomic_open(out / "sweep.csv", "w", newline="") as fh:
         wr = csv.writer(fh)

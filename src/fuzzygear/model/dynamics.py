@@ -46,31 +46,38 @@ from .statics import SteResult, tooth_window
 from .system import MubocoPR, geometry_vector, law_vector
 
 
+def _u(x, x0, x1):
+    if isinstance(x, float):  # the integrator's scalar times: no array round trip
+        return min(max((x - x0) / (x1 - x0), 0.0), 1.0)
+    return np.clip((x - x0) / (x1 - x0), 0.0, 1.0)
+
+
 def step(x, x0, h0, x1, h1):
     """Cubic step (paper Eq 6): h0 before x0, h1 after x1, ``3u^2 - 2u^3`` between."""
-    x = np.asarray(x, float)
     if x1 <= x0:
-        return np.where(x < x0, h0, h1)
-    u = np.clip((x - x0) / (x1 - x0), 0.0, 1.0)
+        return (h0 if x < x0 else h1) if isinstance(x, float) else np.where(
+            np.asarray(x, float) < x0, h0, h1)
+    u = _u(x if isinstance(x, float) else np.asarray(x, float), x0, x1)
     return h0 + (h1 - h0) * u * u * (3.0 - 2.0 * u)
 
 
 def step_integral(x, x0, h0, x1, h1):
     """Integral of ``step`` from 0 to x (x0 >= 0)."""
-    x = np.asarray(x, float)
+    if not isinstance(x, float):
+        x = np.asarray(x, float)
+    lo, hi = (min, max) if isinstance(x, float) else (np.minimum, np.maximum)
     if x1 <= x0:
-        return h0 * np.minimum(x, x0) + h1 * np.maximum(x - x0, 0.0)
-    u = np.clip((x - x0) / (x1 - x0), 0.0, 1.0)
+        return h0 * lo(x, x0) + h1 * hi(x - x0, 0.0)
+    u = _u(x, x0, x1)
     ramp = (x1 - x0) * (h0 * u + (h1 - h0) * (u**3 - 0.5 * u**4))
-    return h0 * np.minimum(x, x0) + ramp + h1 * np.maximum(x - x1, 0.0)
+    return h0 * lo(x, x0) + ramp + h1 * hi(x - x1, 0.0)
 
 
 def step_rate(x, x0, h0, x1, h1):
     """Derivative of ``step``."""
-    x = np.asarray(x, float)
     if x1 <= x0:
-        return np.zeros_like(x)
-    u = np.clip((x - x0) / (x1 - x0), 0.0, 1.0)
+        return 0.0 if isinstance(x, float) else np.zeros_like(np.asarray(x, float))
+    u = _u(x if isinstance(x, float) else np.asarray(x, float), x0, x1)
     return (h1 - h0) * 6.0 * u * (1.0 - u) / (x1 - x0)
 
 

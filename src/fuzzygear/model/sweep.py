@@ -61,37 +61,61 @@ def mesh_properties(model: MubocoPR, settings: DynamicSettings, positions=64):
     return k_mesh, sys_.mass[0, 0] / p.gear.base_radius**2, st
 
 
+SWEEP_RTOL = 1e-3
+
+
 def speed_sweep(model: MubocoPR, speeds, settings: DynamicSettings | None = None,
-                settle=30, read=4, positions=32, progress=None) -> SweepResult:
-    """DTE and dynamic mesh-force factor at each pinion speed (rad/s)."""
-    settings = settings or DynamicSettings()
+                settle=30, read=4, positions=32, progress=None, executor=None,
+                rtol=SWEEP_RTOL) -> SweepResult:
+    """DTE and dynamic mesh-force factor at each pinion speed (rad/s).
+
+    ``executor`` (a ``concurrent.futures`` executor) runs the speeds at once; ``progress(done,
+    total)`` is called as each speed finishes. ``rtol`` replaces the settings' relative
+    tolerance: the integrator's steps follow it (9502 steps at 1e-6, 3560 at 1e-3 for 34 mesh
+    cycles at 400 rad/s on the reference case), while the DTE, its RMS and the force factor
+    agree to 0.02 % at 50 and 400 rad/s; the absolute tolerances stay the settings'.
+    """
+    settings = replace(settings or DynamicSettings(), rtol=rtol)
     speeds = np.asarray(speeds, float)
     if np.any(speeds <= 0):
         raise ValueError("speeds must be positive")
     p = model.mesh_pair
     k_mesh, m_eq, st = mesh_properties(model, settings)
-    x0 = st.state[0]  # static equilibrium at c = 0
-    w = model.torque / p.gear.base_radius
-    pitch = 2 * np.pi / p.pinion.teeth
-    kmin_s = int(st.teeth[0])
-    nk_s = st.teeth.size
-    out = np.zeros((3, speeds.size))
-    steps = np.zeros(speeds.size, int)
-    for i, om in enumerate(speeds):
-        s = replace(settings, speed=om, initial_speed=om, speed_ramp=(0.0, 0.0),
-                    torque_ramp=(0.0, 0.0), cycles=read)
-        t_read = settle * pitch / om
-        sys_ = build_system(model, s, -settle, read)
-        y0 = _initial_state(x0, kmin_s, nk_s, sys_, settle, om, p, st.te[0])
-        r = simulate(model, s, positions, t_read=t_read, y0=y0, samples=10)
-        te = r.ste.te * 1e3
-        out[:, i] = (np.ptp(te), np.sqrt(np.mean((te - te.mean()) ** 2)),
-                     r.ste.force.sum(axis=1).max() / w)
-        steps[i] = r.n_steps
-        if progress:
-            progress(i + 1, speeds.size)
+    start = (st.state[0], int(st.teeth[0]), st.teeth.size, float(st.te[0]))  # c = 0, static
+    args = (model, settings, settle, read, positions, start)
+    out = np.zeros((4, speeds.size))
+    if executor is None:
+        for i, om in enumerate(speeds):
+            out[:, i] = _one_speed(float(om), *args)
+            if progress:
+                progress(i + 1, speeds.size)
+    else:
+        from concurrent.futures import as_completed
+
+        futures = {executor.submit(_one_speed, float(om), *args): i
+                   for i, om in enumerate(speeds)}
+        for done, fut in enumerate(as_completed(futures), 1):
+            out[:, futures[fut]] = fut.result()
+            if progress:
+                progress(done, speeds.size)
     return SweepResult(speeds, p.pinion.teeth * speeds, out[0], out[1], out[2],
-                       float(st.ste_um.mean()), k_mesh, m_eq, steps)
+                       float(st.ste_um.mean()), k_mesh, m_eq, out[3].astype(int))
+
+
+def _one_speed(om, model, settings, settle, read, positions, start):
+    """(DTE peak-to-peak um, DTE RMS um, force factor, integrator steps) at speed ``om``."""
+    x0, kmin_s, nk_s, te0 = start
+    p = model.mesh_pair
+    s = replace(settings, speed=om, initial_speed=om, speed_ramp=(0.0, 0.0),
+                torque_ramp=(0.0, 0.0), cycles=read)
+    t_read = settle * 2 * np.pi / p.pinion.teeth / om
+    sys_ = build_system(model, s, -settle, read)
+    y0 = _initial_state(x0, kmin_s, nk_s, sys_, settle, om, p, te0)
+    r = simulate(model, s, positions, t_read=t_read, y0=y0, samples=10)
+    te = r.ste.te * 1e3
+    w = model.torque / p.gear.base_radius
+    return (np.ptp(te), np.sqrt(np.mean((te - te.mean()) ** 2)),
+            r.ste.force.sum(axis=1).max() / w, r.n_steps)
 
 
 def _initial_state(x0, kmin_s, nk_s, sys_, shift, om, p, te0):

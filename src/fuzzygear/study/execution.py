@@ -11,12 +11,13 @@ from ..errors import InputError
 
 
 @contextmanager
-def study_executor(workers=None, scheduler=None):
+def study_executor(workers=None, scheduler=None, preload="fuzzygear.study.model"):
     """Yield (executor or None, description).
 
     ``scheduler`` (or the environment's DASK_SCHEDULER_ADDRESS) selects a Dask cluster;
     otherwise a local process pool of ``workers`` processes (all cores by default); one worker
-    runs in this process.
+    runs in this process. ``preload``: the module the pool's workers import before their first
+    task.
     """
     scheduler = scheduler or os.environ.get("DASK_SCHEDULER_ADDRESS")
     if scheduler:
@@ -44,6 +45,6 @@ def study_executor(workers=None, scheduler=None):
     # forkserver: workers fork from a clean server that has already imported the model and its
     # compiled kernels, so they start fast and never inherit this process's threads
     ctx = mp.get_context("forkserver")
-    ctx.set_forkserver_preload(["fuzzygear.study.model"])
+    ctx.set_forkserver_preload([preload])
     with ProcessPoolExecutor(max_workers=n, mp_context=ctx) as ex:
         yield ex, f"local process pool ({n} workers)"

@@ -10,8 +10,10 @@ class Progress:
     once a second one has come: the first carries the workers' start-up (JIT loading) and would
     over-state the time left."""
 
-    def __init__(self, total: int, done: int = 0, quiet: bool = False, stream=None):
+    def __init__(self, total: int, done: int = 0, quiet: bool = False, stream=None,
+                 what: str = "evaluations"):
         self.total, self.done, self.start_done = total, done, done
+        self.what = what
         self.stream = stream or sys.stderr
         self.t0 = time.perf_counter()
         self.last = 0.0
@@ -21,7 +23,7 @@ class Progress:
             from rich.progress import BarColumn, MofNCompleteColumn, TextColumn, TimeRemainingColumn
             from rich.progress import Progress as RichProgress
 
-            self.bar = RichProgress(TextColumn("evaluations"), BarColumn(), MofNCompleteColumn(),
+            self.bar = RichProgress(TextColumn(what), BarColumn(), MofNCompleteColumn(),
                                     TextColumn("{task.fields[rate]}"), TimeRemainingColumn(),
                                     transient=False)
             self.task = self.bar.add_task("eval", total=total, completed=done, rate="")
@@ -47,7 +49,7 @@ class Progress:
             return
         self.last = now
         left = (self.total - self.done) / r if r > 0 else float("nan")
-        self.stream.write(f"evaluated {self.done}/{self.total} "
+        self.stream.write(f"{self.what}: {self.done}/{self.total} done "
                           f"({100 * self.done / max(self.total, 1):.0f} %), {r:.1f}/s, "
                           f"about {left:.0f} s left\n")
         self.stream.flush()
