@@ -44,6 +44,10 @@ def study_executor(workers=None, scheduler=None, preload="fuzzygear.study.model"
 
     # forkserver: workers fork from a clean server that has already imported the model and its
     # compiled kernels, so they start fast and never inherit this process's threads
+    # one BLAS thread per worker: with n workers on n cores, OpenBLAS's own threads (the
+    # integrator's LU solves) spin against each other and a dynamic run took 6x as long
+    for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+        os.environ.setdefault(var, "1")
     ctx = mp.get_context("forkserver")
     ctx.set_forkserver_preload([preload])
     with ProcessPoolExecutor(max_workers=n, mp_context=ctx) as ex:
