@@ -100,30 +100,51 @@ def _grey(mu):
     return str(0.82 * (1.0 - mu))
 
 
-def plot_runs(res, cycle_ratio, ax=None, fem=None):
+def plot_runs(res, cycle_ratio, ax=None, fem=None, max_runs=2000):
     """Every run's STE along the mesh cycle, grey shade by membership level (darker = higher;
-    paper Fig 5). ``fem``: optional (cycle_ratio, ste_um) drawn as a black line with crosses."""
+    paper Fig 5). ``fem``: optional (cycle_ratio, ste_um) drawn as a black line with crosses.
+
+    A level with more than ``max_runs`` runs draws that many: every run that attains the level's
+    lowest or highest STE at some position, and an even spread of the others (the title says
+    how many were drawn); a hundred thousand curves would take most of a study's time to draw
+    and show no more."""
     from matplotlib.collections import LineCollection
 
     ax = _axes(ax)
     best = res.plan.highest_level()
     c = np.append(cycle_ratio, 1.0)
+    drawn = total = 0
     for j, mu in enumerate(res.mu):
         rows = np.flatnonzero((best == j) & res.ok)
+        total += rows.size
         if rows.size == 0:
             continue
+        rows = _some_runs(res.outputs, rows, max_runs)
+        drawn += rows.size
         y = np.concatenate([res.outputs[rows], res.outputs[rows, :1]], axis=1)
         segs = np.stack([np.broadcast_to(c, y.shape), y], axis=-1)
         ax.add_collection(LineCollection(segs, colors=_grey(mu), linewidths=0.6,
                                          label=f"mu = {mu:.2f}"))
     if fem is not None:  # periodic, closed at c = 1 like the runs
         ax.plot(np.append(fem[0], 1.0), np.append(fem[1], fem[1][0]), "k-x", label="FEM")
+    if drawn < total:
+        ax.set_title(f"{drawn} of {total} runs drawn (every level's extremes among them)",
+                     fontsize=9)
     ax.autoscale()
     ax.set_xlim(0, 1)
     ax.set_xlabel("mesh cycle ratio")
     ax.set_ylabel("STE (um)")
     ax.legend(loc="best", fontsize=7)
     return ax
+
+
+def _some_runs(outputs, rows, n):
+    if rows.size <= n:
+        return rows
+    y = outputs[rows]
+    ends = np.union1d(np.argmin(y, axis=0), np.argmax(y, axis=0))
+    spread = np.linspace(0, rows.size - 1, max(n - ends.size, 0)).astype(int)
+    return rows[np.union1d(ends, spread)]
 
 
 def plot_fuzzy_bands(res, cycle_ratio, ax=None):

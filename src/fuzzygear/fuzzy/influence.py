@@ -24,8 +24,9 @@ derivatives carry the parameters' units (output unit per parameter unit), so the
 depend on the units chosen: a parameter in N/mm and one in N mm/rad are weighed by their
 numerical derivatives, not their relative uncertainty.
 
-A parameter whose interval has no width (crisp) has zero influence. Where all influences vanish
-the ratios are NaN. Failed evaluations (NaN outputs) are left out of the sums.
+A parameter whose interval has no width (crisp) has zero influence, and so has one whose output
+differences cancel to round-off in Hanss's mean. Where all influences vanish the ratios are
+NaN. Failed evaluations (NaN outputs) are left out of the sums.
 """
 
 from dataclasses import dataclass
@@ -94,7 +95,12 @@ def hanss_influence(res) -> Influence:
             width = ax[-1] - ax[0]
             diff = np.take(grid, -1, axis=i) - np.take(grid, 0, axis=i)
             other = tuple(range(len(names) - 1))  # the other parameters' grid axes
-            e = (np.nanmean(diff, axis=other) if other else diff) / width
+            mean = np.nanmean(diff, axis=other) if other else diff
+            # a mean of differences that cancel (the effect changes sign over the grid) is
+            # zero, not round-off: noise would decide the ratios, and differently for another
+            # order of the same parameters
+            size = np.nanmean(np.abs(diff), axis=other) if other else np.abs(diff)
+            e = np.where(np.abs(mean) <= 1e-12 * size, 0.0, mean) / width
             eta[n][j] = e
             contrib[n][j] = np.abs(e) * width
     w = res.mu[1:].reshape(-1, *([1] * len(shape)))

@@ -191,6 +191,16 @@ def reduce(plan: Plan, results) -> TransformationResult:
         else:
             err = v if not good else f"output shape {np.shape(v)} differs from {shape}"
             failures.append((plan.parameters(i), err))
+    return retransform(plan, outputs, ok, failures)
+
+
+def retransform(plan: Plan, outputs, ok, failures=()) -> TransformationResult:
+    """Retransformation from the outputs array (one row per evaluation of the plan; rows where
+    ``ok`` is False are ignored) and the failures' (parameters, error) list."""
+    if not ok.any():
+        raise ModelEvaluationError("every model evaluation failed; first error: "
+                                   + str(failures[0][1] if failures else "none"))
+    shape = outputs.shape[1:]
     m1 = len(plan.mu)
     lower = np.full((m1, *shape), np.nan)
     upper = np.full((m1, *shape), np.nan)
@@ -204,7 +214,8 @@ def reduce(plan: Plan, results) -> TransformationResult:
     for j in range(m1 - 2, -1, -1):
         lower[j] = np.fmin(lower[j], lower[j + 1])
         upper[j] = np.fmax(upper[j], upper[j + 1])
-    return TransformationResult(plan, outputs, ok, plan.mu, lower, upper, incomplete, failures)
+    return TransformationResult(plan, outputs, ok, plan.mu, lower, upper, incomplete,
+                                list(failures))
 
 
 def transformation_method(model, params, levels=5, scheme="general", points=7, executor=None,

@@ -147,19 +147,32 @@ class RunLog:
                 data,
             )
 
-    def results(self, names, points):
-        """(ok, value or error, wall, host) for each row of ``points`` (values of ``names``);
-        None where missing."""
-        wanted = [run_key(names, r) for r in points]
-        got = {}
-        cur = self.db.execute("SELECT key, status, output, shape, error, wall_s, host FROM runs")
-        for key, status, blob, shape, err, wall, host in cur:
-            if status == "ok":
-                got[key] = (True, np.frombuffer(blob, np.float64).reshape(json.loads(shape)),
-                            wall, host)
+    def fill(self, names, points):
+        """The outputs of the evaluations at the rows of ``points``, streamed into one array:
+        (outputs (n, *shape), ok (n,), failures [(row index, error)], missing row indices).
+        No run is held twice: each stored curve is copied into its row as it is read."""
+        index = {run_key(names, r): i for i, r in enumerate(points)}
+        outputs = ok = None
+        failures, seen = [], np.zeros(len(points), bool)
+        cur = self.db.execute("SELECT key, status, output, shape, error FROM runs")
+        for key, status, blob, shape, err in cur:
+            i = index.get(key)
+            if i is None:
+                continue
+            seen[i] = True
+            if status != "ok":
+                failures.append((i, err))
+                continue
+            v = np.frombuffer(blob, np.float64).reshape(json.loads(shape))
+            if outputs is None:
+                outputs = np.full((len(points), *v.shape), np.nan)
+                ok = np.zeros(len(points), bool)
+            if v.shape == outputs.shape[1:]:
+                outputs[i], ok[i] = v, True
             else:
-                got[key] = (False, err, wall, host)
-        return [got.get(k) for k in wanted]
+                failures.append((i, f"output shape {v.shape} differs from "
+                                    f"{outputs.shape[1:]}"))
+        return outputs, ok, failures, np.flatnonzero(~seen)
 
     def stats(self) -> dict:
         q = self.db.execute(

@@ -9,8 +9,8 @@ from pathlib import Path
 import numpy as np
 
 from ..atomic import output_folder
-from ..fuzzy import plan_transformation, reduce
-from ..fuzzy.transformation import evaluate
+from ..fuzzy import plan_transformation
+from ..fuzzy.transformation import ModelEvaluationError, evaluate, retransform
 from .config import StudyConfig
 from .lock import folder_lock
 from .model import SteModel
@@ -95,6 +95,15 @@ def pending_runs(cfg: StudyConfig, out=None) -> int:
         log.close()
 
 
+def _retransform(plan, outputs, ok, failed, missing):
+    if outputs is None:
+        first = failed[0][1] if failed else "none"
+        raise ModelEvaluationError(f"every model evaluation failed; first error: {first}")
+    failures = [(plan.parameters(i), err) for i, err in sorted(failed)]
+    failures += [(plan.parameters(i), "not in the run log") for i in missing]
+    return retransform(plan, outputs, ok, failures)
+
+
 def _run_locked(cfg, out, executor, where, quiet, new, config_text, outputs, model, fem, t0):
     phases = {}
     plan = make_plan(cfg)
@@ -134,11 +143,11 @@ def _run_locked(cfg, out, executor, where, quiet, new, config_text, outputs, mod
             prog.close()
         phases["evaluations"] = time.perf_counter() - t0
         t1 = time.perf_counter()
-        results = log.results(names, plan.points)
+        curves, ok, failed, missing = log.fill(names, plan.points)
         stats = log.stats()
     finally:
         log.close()
-    res = reduce(plan, results)
+    res = _retransform(plan, curves, ok, failed, missing)
     phases["transformation"] = time.perf_counter() - t1
     outcome = StudyOutcome(
         result=res, cycle_ratio=ste.cycle_ratio(), evaluated_now=evaluated, reused=reused,
