@@ -6,11 +6,12 @@
    its wall time and peak memory (main process and largest worker), against the reference
    study's peak memory: the ratio shows memory does not grow with the run count.
 
-    python bench/bench_study.py [--skip-large]
+3. With --five, a 5-parameter study (the four and load.torque: 99,385 runs), the same figures.
+
+    python bench/bench_study.py [--skip-large] [--five]
 """
 
 import os
-import resource
 import subprocess
 import sys
 import tempfile
@@ -28,6 +29,12 @@ values = [-0.5, 0.0, 0.5]
 values = [0.05, 0.07, 0.09]
 """
 
+FIFTH = """
+[fuzzy.parameters."load.torque"]
+values = [8e4, 1e5, 1.2e5]
+"""
+
+
 def run(cfg, out):
     t0 = time.perf_counter()
     p = subprocess.run([sys.executable, "-m", "fuzzygear.cli", "study", str(cfg), "--out",
@@ -36,8 +43,7 @@ def run(cfg, out):
     wall = time.perf_counter() - t0
     if p.returncode != 0:
         raise SystemExit(p.stderr)
-    main_kb = int(p.stderr.rsplit("PEAK_KB", 1)[1])
-    child_kb = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
+    main_kb, child_kb = map(int, p.stderr.rsplit("PEAK_KB", 1)[1].split()[:2])
     return wall, main_kb / 1024, child_kb / 1024, p.stdout
 
 
@@ -54,9 +60,19 @@ def main():
         cfg.write_text(PAPER.read_text() + EXTRA)
         wall4, mem4, child4, out4 = run(cfg, tmp / "four")
         n = out4.split(" distinct")[0].split()[-1]
-        print(f"4-parameter study (6 x 7^4 grid, {n} distinct runs): {wall4:.1f} s, "
-              f"{int(n) / wall4:.0f} runs/s; peak memory main {mem4:.0f} MiB "
-              f"({mem4 / mem:.2f} x the reference study's), largest child {child4:.0f} MiB")
+        print(f"4-parameter study (6 x 7^4 grid, {n} distinct runs): {wall4:.1f} s "
+              f"({wall4 / 5:.2f} x the 5 s target), {int(n) / wall4:.0f} runs/s; peak memory "
+              f"main {mem4:.0f} MiB ({mem4 / mem:.2f} x the reference study's), largest child "
+              f"{child4:.0f} MiB ({child4 / mem:.2f} x)")
+        if "--five" not in sys.argv:
+            return
+        cfg.write_text(PAPER.read_text() + EXTRA + FIFTH)
+        wall5, mem5, child5, out5 = run(cfg, tmp / "five")
+        n = out5.split(" distinct")[0].split()[-1]
+        print(f"5-parameter study (6 x 7^5 grid, {n} distinct runs): {wall5:.1f} s "
+              f"({wall5 / 40:.2f} x the 40 s target), {int(n) / wall5:.0f} runs/s; peak memory "
+              f"main {mem5:.0f} MiB ({mem5 / mem:.2f} x the reference study's), largest child "
+              f"{child5:.0f} MiB ({child5 / mem:.2f} x)")
 
 
 if __name__ == "__main__":

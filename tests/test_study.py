@@ -277,3 +277,18 @@ def test_law_values_replaced_in_the_built_model_equal_a_rebuilt_config():
     expect = solve_ste(case.with_values(values)).ste_um
     assert np.array_equal(model(**values), expect)
     assert not np.array_equal(model(**{**values, "load.torque": 8e4}), expect)
+
+
+def test_both_netcdf_writers_give_the_same_dataset(tmp_path, monkeypatch):
+    from fuzzygear.study import export
+
+    cfg = load_study(small_study(tmp_path))
+    small = run_study(cfg, tmp_path / "a", outputs=False)
+    a = export.write_dataset(small, cfg, tmp_path / "a.nc")
+    monkeypatch.setattr(export, "SMALL_DATASET", 0)  # as a large study: netCDF-4
+    b = export.write_dataset(small, cfg, tmp_path / "b.nc")
+    with xr.open_dataset(a) as da, xr.open_dataset(b) as db:
+        assert da.attrs["fingerprint"] == db.attrs["fingerprint"]
+        assert np.array_equal(da.ste_um.values, db.ste_um.values, equal_nan=True)
+        assert list(da.parameter.values) == list(db.parameter.values)
+    assert a.read_bytes()[:3] == b"CDF" and b.read_bytes()[1:4] == b"HDF"

@@ -502,7 +502,9 @@ def _exit(code):
     if os.environ.get("FUZZYGEAR_REPORT_PEAK"):  # for bench/bench_study.py
         import resource
 
-        sys.stderr.write(f"PEAK_KB {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss}\n")
+        own = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+        kids = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
+        sys.stderr.write(f"PEAK_KB {own} {kids}\n")
     logging.shutdown()
     sys.stdout.flush()
     sys.stderr.flush()

@@ -74,10 +74,18 @@ _PER = {"hanss": "Hanss gain factor eta (output units per parameter unit)",
         "paper": "paper Eq 7 g_j (output units per parameter unit)"}
 
 
+SMALL_DATASET = 16e6  # bytes
+
+
 def write_dataset(outcome, cfg, path):
+    """Write the study's dataset as netCDF. A small one goes through scipy's netCDF-3 writer
+    (the HDF5 library's start-up costs more than the write), a large one through netCDF-4,
+    which writes the curves in place where scipy's writer holds a byte-swapped copy of them;
+    ``xarray.open_dataset`` reads both."""
     ds = study_dataset(outcome, cfg)
     from ..atomic import atomic_path
 
+    engine = "scipy" if ds.nbytes < SMALL_DATASET else "netcdf4"
     with atomic_path(path) as tmp:
-        ds.to_netcdf(tmp, engine="scipy")
+        ds.to_netcdf(tmp, engine=engine)
     return path
