@@ -223,7 +223,21 @@ def write_figures(outcome, cfg, out):
     n = min(len(args), os.cpu_count() or 1)
     if n < 2 or "fork" not in mp.get_all_start_methods():
         return {k: _draw(*a) for k, a in args.items()}
-    with ProcessPoolExecutor(n, mp_context=mp.get_context("fork"),
-                             initializer=_die_with_parent) as ex:
-        futures = {k: ex.submit(_draw, *a) for k, a in args.items()}
-        return {k: f.result() for k, f in futures.items()}
+    # the processes read the figures' data from the memory they fork with: passed as task
+    # arguments, every run's curves would be pickled once per figure
+    global _FORKED
+    _FORKED = args
+    try:
+        with ProcessPoolExecutor(n, mp_context=mp.get_context("fork"),
+                                 initializer=_die_with_parent) as ex:
+            futures = {k: ex.submit(_draw_forked, k) for k in args}
+            return {k: f.result() for k, f in futures.items()}
+    finally:
+        _FORKED = None
+
+
+_FORKED = None
+
+
+def _draw_forked(key):
+    return _draw(*_FORKED[key])
