@@ -157,13 +157,12 @@ def study(
 
 
 def _plan(config, out, workers):
-    import os
-    import time
 
     from .study.config import load_study
     from .study.model import SteModel
     from .study.runlog import RunLog, run_key
     from .study.runner import make_plan
+    from .study.schedule import choose_workers, measure
 
     cfg = load_study(config)
     p = make_plan(cfg)
@@ -174,19 +173,18 @@ def _plan(config, out, workers):
         fin = log.finished()
         log.close()
         done = sum(1 for r in p.points if fin.get(run_key(p.names, r), ("", 0))[0] == "ok")
-    model = SteModel.from_case(cfg.case)
-    model()  # first call loads the compiled kernels
-    t0 = time.perf_counter()
-    for _ in range(3):
-        model()
-    per = (time.perf_counter() - t0) / 3
-    n = workers or os.cpu_count() or 1
+    est = measure(SteModel.from_case(cfg.case))
     todo = p.n_evaluations - done
-    console.print(f"scheme {p.scheme}, {len(p.mu) - 1} levels, parameters: {', '.join(p.names)}")
+    n = choose_workers(est, todo, workers)
+    where = "in this process" if n == 1 else f"on {n} workers"
+    console.print(f"scheme {p.scheme}, {len(p.mu) - 1} levels, parameters: {', '.join(p.names)}",
+                  soft_wrap=True)
     console.print(f"{p.n_combinations} combinations, {p.n_evaluations} distinct evaluations, "
-                  f"{done} already in {log_path}, {todo} to run")
-    console.print(f"one evaluation takes about {per * 1e3:.1f} ms here: about "
-                  f"{todo * per / n:.1f} s on {n} workers (plus start-up, figures and report)")
+                  f"{done} already in {log_path}, {todo} to run", soft_wrap=True)
+    console.print(f"one evaluation takes about {est.per_run_s * 1e3:.1f} ms here: the runs about "
+                  f"{est.wall_s(todo, n):.1f} s {where} (a worker starts in about "
+                  f"{est.start_s:.1f} s), plus the dataset, figures and report",
+                  soft_wrap=True)
 
 
 def _study(config, out, workers, scheduler, quiet, new, fem_dir, verbose):
