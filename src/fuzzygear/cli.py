@@ -157,7 +157,6 @@ def study(
 
 
 def _plan(config, out, workers):
-
     from .study.config import load_study
     from .study.model import SteModel
     from .study.runlog import RunLog, run_key
