@@ -409,15 +409,16 @@ def sweep(
 
 
 def _sweep(config, speeds, out, settle, read, workers, quiet, rtol):
-    import csv
     import os
 
     import numpy as np
 
     from . import plots
-    from .atomic import atomic_open
     from .config import build_model, dynamic_settings, load_case
     from .model.sweep import speed_sweep
+    from .output import write_sweep_csv
+    from .study.execution import study_executor
+    from .study.progress import Progress
 
     w = _parse_speeds(speeds)
     if w.size == 0 or np.any(w <= 0):
@@ -426,9 +427,6 @@ def _sweep(config, speeds, out, settle, read, workers, quiet, rtol):
         raise InputError("--settle", "settle and read must be at least 1 cycle")
     if not 0 < rtol < 1:
         raise InputError("--rtol", f"must lie in (0, 1), got {rtol:g}")
-    from .study.execution import study_executor
-    from .study.progress import Progress
-
     case = load_case(config)
     model = build_model(case)
     n = min(workers or os.cpu_count() or 1, w.size)
@@ -442,13 +440,7 @@ def _sweep(config, speeds, out, settle, read, workers, quiet, rtol):
         finally:
             bar.close()
     output_folder(out)
-    with atomic_open(out / "sweep.csv", "w", newline="") as fh:
-        wr = csv.writer(fh)
-        wr.writerow(["speed_rad_s", "mesh_frequency_rad_s", "dte_pp_um", "dte_rms_um",
-                     "mesh_force_factor"])
-        for row in zip(res.speeds, res.mesh_frequency, res.dte_pp, res.dte_rms,
-                       res.force_factor, strict=True):
-            wr.writerow([f"{v:.8g}" for v in row])
+    write_sweep_csv(res, out / "sweep.csv")
     plots.save(plots.plot_sweep(res), out / "sweep.png")
     console.print(f"mean mesh stiffness {res.k_mesh:.4e} N/mm, equivalent mass "
                   f"{res.m_eq:.4e} t: sqrt(k/m) = {res.natural_frequency:.5g} rad/s")

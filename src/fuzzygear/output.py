@@ -9,6 +9,19 @@ import numpy as np
 from .atomic import atomic_open
 
 
+def write_sweep_csv(res, path):
+    """``sweep.csv``: pinion speed and mesh frequency (rad/s), DTE peak-to-peak and RMS (um),
+    dynamic mesh-force factor."""
+    with atomic_open(path, "w", newline="") as fh:
+        wr = csv.writer(fh)
+        wr.writerow(["speed_rad_s", "mesh_frequency_rad_s", "dte_pp_um", "dte_rms_um",
+                     "mesh_force_factor"])
+        for row in zip(res.speeds, res.mesh_frequency, res.dte_pp, res.dte_rms,
+                       res.force_factor, strict=True):
+            wr.writerow([f"{v:.8g}" for v in row])
+    return path
+
+
 def write_ste_csv(result, path):
     """``ste.csv``: cycle_ratio, ste_um, pairs_in_contact, angles (rad), pair forces (N)."""
     path = Path(path)
