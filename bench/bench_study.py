@@ -56,23 +56,22 @@ def main():
               f"{mem:.0f} MiB")
         if "--skip-large" in sys.argv:
             return
-        cfg = tmp / "four.toml"
-        cfg.write_text(PAPER.read_text() + EXTRA)
-        wall4, mem4, child4, out4 = run(cfg, tmp / "four")
-        n = out4.split(" distinct")[0].split()[-1]
-        print(f"4-parameter study (6 x 7^4 grid, {n} distinct runs): {wall4:.1f} s "
-              f"({wall4 / 5:.2f} x the 5 s target), {int(n) / wall4:.0f} runs/s; peak memory "
-              f"main {mem4:.0f} MiB ({mem4 / mem:.2f} x the reference study's), largest child "
-              f"{child4:.0f} MiB ({child4 / mem:.2f} x)")
-        if "--five" not in sys.argv:
-            return
-        cfg.write_text(PAPER.read_text() + EXTRA + FIFTH)
-        wall5, mem5, child5, out5 = run(cfg, tmp / "five")
-        n = out5.split(" distinct")[0].split()[-1]
-        print(f"5-parameter study (6 x 7^5 grid, {n} distinct runs): {wall5:.1f} s "
-              f"({wall5 / 40:.2f} x the 40 s target), {int(n) / wall5:.0f} runs/s; peak memory "
-              f"main {mem5:.0f} MiB ({mem5 / mem:.2f} x the reference study's), largest child "
-              f"{child5:.0f} MiB ({child5 / mem:.2f} x)")
+        large(tmp / "four", EXTRA, "4-parameter study (6 x 7^4 grid", 5.0, mem)
+        if "--five" in sys.argv:
+            large(tmp / "five", EXTRA + FIFTH, "5-parameter study (6 x 7^5 grid", 40.0, mem)
+
+
+def large(folder, extra, title, target, ref_mem):
+    """Run a larger study into ``folder`` and print its wall time and peak memory against the
+    reference study's."""
+    cfg = folder.with_suffix(".toml")
+    cfg.write_text(PAPER.read_text() + extra)
+    wall, mem, child, out = run(cfg, folder)
+    n = int(out.split(" distinct")[0].split()[-1])
+    print(f"{title}, {n} distinct runs): {wall:.1f} s ({wall / target:.2f} x the {target:g} s "
+          f"target), {n / wall:.0f} runs/s; peak memory main {mem:.0f} MiB "
+          f"({mem / ref_mem:.2f} x the reference study's), largest child {child:.0f} MiB "
+          f"({child / ref_mem:.2f} x)")
 
 
 if __name__ == "__main__":
