@@ -23,7 +23,16 @@ import math
 import numpy as np
 from numba import njit
 
-from .contact import EPS2, JA1, JA2, NONE, RB2, Z1, Z2, plus_contact_cs
+from .contact import (
+    JA1,
+    JA2,
+    NONE,
+    RB2,
+    mirror_back,
+    plus_contact_cs,
+    slot_angles,
+    slot_unknowns,
+)
 from .system import KCON, KPHI, M1, NKPHI, PHI0, T0
 
 
@@ -68,23 +77,16 @@ G1, U1C, U1S, G2R, U2C, U2S = range(6)
 
 
 @njit(cache=True)
-def _Position(nk, nslot):
-    return np.zeros((6, max(nk, nslot)))
-
-
-@njit(cache=True)
 def _driven_joints(geo, kmin, nk, pos):
     for s in range(2 * nk):
-        k = kmin + s // 2
-        jg = 1 - k if s % 2 == 1 else -k
-        g = math.pi + geo[EPS2] + 2.0 * math.pi * jg / geo[Z2]
+        g = slot_angles(geo, s, 0.0, kmin)[1]
         pos[G2R, s], pos[U2C, s], pos[U2S, s] = g, math.cos(g + geo[JA2]), math.sin(g + geo[JA2])
 
 
 @njit(cache=True)
 def _driver_joints(geo, th1, kmin, nk, pos):
     for i in range(nk):
-        g = th1 + 2.0 * math.pi * (kmin + i) / geo[Z1]
+        g = slot_angles(geo, 2 * i, th1, kmin)[0]
         pos[G1, i], pos[U1C, i], pos[U1S, i] = g, math.cos(g + geo[JA1]), math.sin(g + geo[JA1])
 
 
@@ -93,25 +95,19 @@ def _slot(geo, s, x, nk, pos, ct, st, grad, hess, info, idx):
     """Penetration of slot s (see ``contact.slot_contact``) from the position's table ``pos``
     and theta2's cosine and sine."""
     i = s // 2
-    back = s % 2 == 1
-    idx[0] = 1 + i
-    idx[1] = 1 + nk + (nk - i if back else nk - 1 - i)
-    idx[2] = 0
+    slot_unknowns(s, nk, idx)
     phi1, phi2 = x[idx[0]], x[idx[1]]
     u2c = ct * pos[U2C, s] - st * pos[U2S, s]
     u2s = st * pos[U2C, s] + ct * pos[U2S, s]
     gp1, gp2 = pos[G1, i] + phi1, x[0] + pos[G2R, s] + phi2
     c1, s1, c2, s2 = math.cos(phi1), math.sin(phi1), math.cos(phi2), math.sin(phi2)
-    if not back:
+    if s % 2 == 0:
         return plus_contact_cs(geo, pos[U1C, i], pos[U1S, i], c1, s1, gp1, u2c, u2s, c2, s2,
                                gp2, grad, hess, info)
     # back flanks: the "+" flanks of the mirror image (every sine and angle negated)
     delta = plus_contact_cs(geo, pos[U1C, i], -pos[U1S, i], c1, -s1, -gp1, u2c, -u2s, c2, -s2,
                             -gp2, grad, hess, info)
-    for a in range(4):
-        grad[a] = -grad[a]
-    info[2] = -info[2]
-    info[4] = -info[4]
+    mirror_back(grad, info)
     return delta
 
 
@@ -157,7 +153,7 @@ def solve_curve(theta1s, cycles, win, geo, law, torque, kmin, nk, te_guess, xtol
     hess = np.zeros((3, 3))
     info = np.zeros(5)
     idx = np.zeros(3, dtype=np.int64)
-    pos = _Position(nk, nslot)
+    pos = np.zeros((6, nslot))  # rows G1.. U2S; the driver rows use the first nk columns
     dl = np.full(nslot, 1.0)  # slot penetrations at the last solved state: all in play at first
     kinds = np.zeros(nslot)
     pts = np.zeros((nslot, 2))
@@ -187,7 +183,7 @@ def solve_curve(theta1s, cycles, win, geo, law, torque, kmin, nk, te_guess, xtol
         ok = False
         it = 0
         while it < maxit:
-            m = _reduce(cand, nk, loc, glo)
+            m = _reduce(cand, nk, loc, glo, idx)
             for i in range(1, n):
                 if loc[i] < 0:
                     x[i] = free
@@ -280,7 +276,7 @@ def solve_curve(theta1s, cycles, win, geo, law, torque, kmin, nk, te_guess, xtol
 
 
 @njit(cache=True)
-def _reduce(cand, nk, loc, glo):
+def _reduce(cand, nk, loc, glo, idx):
     """Unknowns of the reduced system: theta2 and the teeth of the slots in ``cand``; ``loc``
     maps x's indices to the reduced ones (-1: not in it), ``glo`` back. Returns their number."""
     n = loc.shape[0]
@@ -289,9 +285,9 @@ def _reduce(cand, nk, loc, glo):
     loc[0] = 0
     for s in range(cand.shape[0]):
         if cand[s]:
-            i = s // 2
-            loc[1 + i] = 0
-            loc[1 + nk + (nk - i if s % 2 == 1 else nk - 1 - i)] = 0
+            slot_unknowns(s, nk, idx)
+            loc[idx[0]] = 0
+            loc[idx[1]] = 0
     m = 0
     for i in range(n):
         if loc[i] >= 0:

@@ -235,6 +235,16 @@ def plus_contact_cs(geo, u1c, u1s, cp1, sp1, gp1, u2c, u2s, cp2, sp2, gp2, grad,
 
 
 @njit(cache=True)
+def mirror_back(grad, info):
+    """Turn a "+"-flank result of the mirror image into the back flanks' own: the first
+    derivatives and the y components of the contact point and force direction change sign."""
+    for i in range(4):
+        grad[i] = -grad[i]
+    info[2] = -info[2]
+    info[4] = -info[4]
+
+
+@njit(cache=True)
 def flank_contact(geo, back, g1, phi1, th2, g2r, phi2, grad, hess, info):
     """``plus_contact`` for the drive ("+", back = False) or back ("-", back = True) flanks.
 
@@ -248,11 +258,28 @@ def flank_contact(geo, back, g1, phi1, th2, g2r, phi2, grad, hess, info):
     delta = plus_contact(
         geo, -g1, -geo[JA1], -phi1, -th2, -g2r, -geo[JA2], -phi2, grad, hess, info
     )
-    for i in range(4):
-        grad[i] = -grad[i]
-    info[2] = -info[2]
-    info[4] = -info[4]
+    mirror_back(grad, info)
     return delta
+
+
+@njit(cache=True)
+def slot_unknowns(slot, nk, idx):
+    """Indices in q of (phi1, phi2, theta2) for ``slot`` of a window of ``nk`` driver teeth
+    (layout in ``slot_contact``)."""
+    i = slot // 2
+    idx[0] = 1 + i
+    # driven tooth jg = -k (drive) or 1 - k (back), stored at 1 + nk + (jg + kmax)
+    idx[1] = 1 + nk + (nk - i if slot % 2 == 1 else nk - 1 - i)
+    idx[2] = 0
+
+
+@njit(cache=True)
+def slot_angles(geo, slot, th1, kmin):
+    """Centre-line angles of the slot's driver tooth (at driver angle th1) and driven tooth (at
+    theta2 = 0), rad."""
+    k = kmin + slot // 2
+    jg = 1 - k if slot % 2 == 1 else -k
+    return th1 + 2.0 * math.pi * k / geo[Z1], math.pi + geo[EPS2] + 2.0 * math.pi * jg / geo[Z2]
 
 
 @njit(cache=True)
@@ -264,14 +291,7 @@ def slot_contact(geo, slot, q, th1, kmin, nk, grad, hess, info, idx):
     q = [theta2, phi of the driver's teeth..., phi of the driven teeth -kmax..1-kmin]; ``idx``
     receives the indices in q of (phi1, phi2, theta2). Returns the penetration.
     """
-    i = slot // 2
-    back = slot % 2 == 1
-    k = kmin + i
-    kmax = kmin + nk - 1
-    jg = 1 - k if back else -k
-    idx[0] = 1 + i
-    idx[1] = 1 + nk + (jg + kmax)
-    idx[2] = 0
-    g1 = th1 + 2.0 * math.pi * k / geo[Z1]
-    g2r = math.pi + geo[EPS2] + 2.0 * math.pi * jg / geo[Z2]
-    return flank_contact(geo, back, g1, q[idx[0]], q[0], g2r, q[idx[1]], grad, hess, info)
+    slot_unknowns(slot, nk, idx)
+    g1, g2r = slot_angles(geo, slot, th1, kmin)
+    return flank_contact(geo, slot % 2 == 1, g1, q[idx[0]], q[0], g2r, q[idx[1]], grad, hess,
+                         info)
