@@ -46,25 +46,28 @@ from .statics import SteResult, tooth_window
 from .system import MubocoPR, geometry_vector, law_vector
 
 
+def _arg(x):
+    """The integrator's scalar times stay Python floats (no array round trip per call)."""
+    return x if isinstance(x, float) else np.asarray(x, float)
+
+
 def _u(x, x0, x1):
-    if isinstance(x, float):  # the integrator's scalar times: no array round trip
-        return min(max((x - x0) / (x1 - x0), 0.0), 1.0)
-    return np.clip((x - x0) / (x1 - x0), 0.0, 1.0)
+    u = (x - x0) / (x1 - x0)
+    return min(max(u, 0.0), 1.0) if isinstance(u, float) else np.clip(u, 0.0, 1.0)
 
 
 def step(x, x0, h0, x1, h1):
     """Cubic step (paper Eq 6): h0 before x0, h1 after x1, ``3u^2 - 2u^3`` between."""
+    x = _arg(x)
     if x1 <= x0:
-        return (h0 if x < x0 else h1) if isinstance(x, float) else np.where(
-            np.asarray(x, float) < x0, h0, h1)
-    u = _u(x if isinstance(x, float) else np.asarray(x, float), x0, x1)
+        return (h0 if x < x0 else h1) if isinstance(x, float) else np.where(x < x0, h0, h1)
+    u = _u(x, x0, x1)
     return h0 + (h1 - h0) * u * u * (3.0 - 2.0 * u)
 
 
 def step_integral(x, x0, h0, x1, h1):
     """Integral of ``step`` from 0 to x (x0 >= 0)."""
-    if not isinstance(x, float):
-        x = np.asarray(x, float)
+    x = _arg(x)
     lo, hi = (min, max) if isinstance(x, float) else (np.minimum, np.maximum)
     if x1 <= x0:
         return h0 * lo(x, x0) + h1 * hi(x - x0, 0.0)
@@ -75,9 +78,10 @@ def step_integral(x, x0, h0, x1, h1):
 
 def step_rate(x, x0, h0, x1, h1):
     """Derivative of ``step``."""
+    x = _arg(x)
     if x1 <= x0:
-        return 0.0 if isinstance(x, float) else np.zeros_like(np.asarray(x, float))
-    u = _u(x if isinstance(x, float) else np.asarray(x, float), x0, x1)
+        return 0.0 if isinstance(x, float) else np.zeros_like(x)
+    u = _u(x, x0, x1)
     return (h1 - h0) * 6.0 * u * (1.0 - u) / (x1 - x0)
 
 
