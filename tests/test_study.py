@@ -170,6 +170,18 @@ def test_failed_evaluations_recorded_retried_once_and_reported(tmp_path):
     # a rerun does not try them a third time
     oc2 = run_study(cfg, tmp_path / "o", model=Flaky(calls), outputs=False)
     assert oc2.evaluated_now == 0 and len(calls.read_text()) == res.n_evaluations + n_fail
+    # the count the CLI chooses its workers by, from the log, agrees: nothing left, though
+    # three runs failed; with one of them at its first failure it is one
+    from fuzzygear.study.runner import pending_runs
+
+    assert pending_runs(cfg, tmp_path / "o") == 0
+    db = sqlite3.connect(tmp_path / "o" / "runlog.sqlite")
+    with db:
+        db.execute("UPDATE runs SET attempts = 1 WHERE rowid = (SELECT MIN(rowid) FROM runs "
+                   "WHERE status = 'failed')")
+    db.close()
+    assert pending_runs(cfg, tmp_path / "o") == 1
+    assert pending_runs(cfg) == res.n_evaluations
 
 
 def test_plan_says_how_many(tmp_path):

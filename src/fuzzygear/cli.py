@@ -159,21 +159,15 @@ def study(
 def _plan(config, out, workers):
     from .study.config import load_study
     from .study.model import SteModel
-    from .study.runlog import RunLog, run_key
-    from .study.runner import make_plan
+    from .study.runner import make_plan, pending_runs
     from .study.schedule import choose_workers, measure
 
     cfg = load_study(config)
     p = make_plan(cfg)
-    done = 0
     log_path = out / "runlog.sqlite"
-    if log_path.exists():
-        log = RunLog(log_path, cfg.fingerprint())
-        fin = log.finished()
-        log.close()
-        done = sum(1 for r in p.points if fin.get(run_key(p.names, r), ("", 0))[0] == "ok")
+    todo = pending_runs(cfg, out)
+    done = p.n_evaluations - todo
     est = measure(SteModel.from_case(cfg.case))
-    todo = p.n_evaluations - done
     n = choose_workers(est, todo, workers)
     where = "in this process" if n == 1 else f"on {n} workers"
     console.print(f"scheme {p.scheme}, {len(p.mu) - 1} levels, parameters: {', '.join(p.names)}",

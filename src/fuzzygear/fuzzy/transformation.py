@@ -177,11 +177,8 @@ class TransformationResult:
 def reduce(plan: Plan, results) -> TransformationResult:
     """Retransformation: output intervals per level from the evaluation results."""
     shape = next((np.shape(r[1]) for r in results if r[0]), None)
-    if shape is None:
-        raise ModelEvaluationError("every model evaluation failed; first error: "
-                                   + str(results[0][1] if results else "none"))
     n = len(results)
-    outputs = np.full((n, *shape), np.nan)
+    outputs = np.full((n, *(shape if shape is not None else (0,))), np.nan)
     ok = np.zeros(n, bool)
     failures = []
     for i, (good, v, *_) in enumerate(results):
@@ -199,7 +196,7 @@ def retransform(plan: Plan, outputs, ok, failures=()) -> TransformationResult:
     ``ok`` is False are ignored) and the failures' (parameters, error) list."""
     if not ok.any():
         raise ModelEvaluationError("every model evaluation failed; first error: "
-                                   + str(failures[0][1] if failures else "none"))
+                                   + str(failures[0][1] if len(failures) else "none"))
     shape = outputs.shape[1:]
     m1 = len(plan.mu)
     lower = np.full((m1, *shape), np.nan)

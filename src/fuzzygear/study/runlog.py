@@ -174,6 +174,12 @@ class RunLog:
                                     f"{outputs.shape[1:]}"))
         return outputs, ok, failures, np.flatnonzero(~seen)
 
+    def settled(self, max_attempts: int) -> int:
+        """How many logged evaluations need no more runs: ok, or failed ``max_attempts``
+        times."""
+        return self.db.execute("SELECT COUNT(*) FROM runs WHERE status='ok' OR attempts >= ?",
+                               (max_attempts,)).fetchone()[0]
+
     def stats(self) -> dict:
         q = self.db.execute(
             "SELECT status, COUNT(*), SUM(wall_s), MAX(attempts) FROM runs GROUP BY status")

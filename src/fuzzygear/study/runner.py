@@ -3,14 +3,14 @@ export, draw, report."""
 
 import contextlib
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from ..atomic import output_folder
 from ..fuzzy import plan_transformation
-from ..fuzzy.transformation import ModelEvaluationError, evaluate, retransform
+from ..fuzzy.transformation import evaluate, retransform
 from .config import StudyConfig
 from .lock import folder_lock
 from .model import SteModel
@@ -30,7 +30,7 @@ class StudyOutcome:
     where: str
     files: dict
     fem: tuple | None = None  # FE reference (cycle_ratio, ste_um), shown with the results
-    phases: dict = None  # wall time of each phase, s (evaluations, dataset, figures, report)
+    phases: dict = field(default_factory=dict)  # wall time of each phase, s
 
 
 def make_plan(cfg: StudyConfig):
@@ -38,7 +38,10 @@ def make_plan(cfg: StudyConfig):
     return plan_transformation(cfg.fuzzy_numbers(), f.levels, f.scheme, f.points, f.extended)
 
 
-def _todo(plan, log, max_attempts=2):
+MAX_ATTEMPTS = 2  # a failed evaluation is retried once
+
+
+def _todo(plan, log, max_attempts=MAX_ATTEMPTS):
     done = log.finished()
     todo = []
     for i, row in enumerate(plan.points):
@@ -83,24 +86,25 @@ def run_study(cfg: StudyConfig, out, executor=None, where="in-process", quiet=Tr
 
 
 def pending_runs(cfg: StudyConfig, out=None) -> int:
-    """How many of the study's evaluations the run log in ``out`` lacks (all: ``out=None``)."""
-    plan = make_plan(cfg)
-    path = Path(out or ".") / "runlog.sqlite"
-    if out is None or not path.exists():
-        return plan.n_evaluations
+    """How many of the study's evaluations the run log in ``out`` lacks (all: ``out=None``),
+    counted in the log: every key in it is one of this study's points (its fingerprint says
+    so), and a point is settled once it is ok or has failed every attempt ``_todo`` allows."""
+    n = make_plan(cfg).n_evaluations
+    path = None if out is None else Path(out) / "runlog.sqlite"
+    if path is None or not path.exists():
+        return n
     log = RunLog(path, cfg.fingerprint())
     try:
-        return len(_todo(plan, log))
+        return n - log.settled(MAX_ATTEMPTS)
     finally:
         log.close()
 
 
 def _retransform(plan, outputs, ok, failed, missing):
-    if outputs is None:
-        first = failed[0][1] if failed else "none"
-        raise ModelEvaluationError(f"every model evaluation failed; first error: {first}")
     failures = [(plan.parameters(i), err) for i, err in sorted(failed)]
     failures += [(plan.parameters(i), "not in the run log") for i in missing]
+    if outputs is None:  # nothing succeeded: retransform says so, naming the first error
+        outputs, ok = np.full((len(plan.points), 0), np.nan), np.zeros(len(plan.points), bool)
     return retransform(plan, outputs, ok, failures)
 
 
@@ -124,7 +128,7 @@ def _run_locked(cfg, out, executor, where, quiet, new, config_text, outputs, mod
 
         evaluated = retried = 0
         try:
-            for attempt in range(2):  # a failed evaluation is retried once
+            for attempt in range(MAX_ATTEMPTS):
                 if attempt:
                     todo = _todo(plan, log)
                     retried = len(todo)
