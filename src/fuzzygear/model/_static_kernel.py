@@ -119,7 +119,8 @@ def _slot(geo, s, x, nk, pos, ct, st, grad, hess, info, idx, mods, kmin, ncyc, t
 
 @njit(cache=True)
 def solve_curve(theta1s, cycles, win, geo, law, torque, kmin, nk, te_guess, xtol, maxit,
-                phi_init, mods, ncyc):
+                phi_init, mods, ncyc, curve, slots, iters, Xo, vecs, mats, ints, flags, sl, pts,
+                pos, grad, hess, info, idx):
     """Quasi-static equilibrium at each pinion angle in ``theta1s`` (cycle ratios ``cycles``),
     with continuation.
 
@@ -132,8 +133,11 @@ def solve_curve(theta1s, cycles, win, geo, law, torque, kmin, nk, te_guess, xtol
     ``ncyc`` is the mesh cycle the positions belong to (it numbers the teeth, see
     ``_deviation.plus_material``).
 
-    Returns te (mm), theta2, F (N) and delta (mm) per slot, kinds, contact points, iterations
-    (negative where a position failed to converge) and the converged states x.
+    The outputs go to te (mm) and theta2 (``curve``'s rows), F (N), delta (mm) and kinds per
+    slot (``slots``' rows), the Newton iterations (negative where a position failed to
+    converge) and the converged states x. The rest is workspace (``workspace`` allocates it
+    all: allocating here would compile a specialisation of numpy's allocators for each shape
+    and type, about a tenth of the kernel's compile time).
     """
     npos = theta1s.shape[0]
     nslot = 2 * nk
@@ -141,36 +145,17 @@ def solve_curve(theta1s, cycles, win, geo, law, torque, kmin, nk, te_guess, xtol
     rb1, rb2 = geo[0], geo[1]
     kphi, nkp, t0, phi0, kc, m1 = law[KPHI], law[NKPHI], law[T0], law[PHI0], law[KCON], law[M1]
     free = phi0 + math.copysign((abs(t0) / kphi) ** (1.0 / nkp), t0)
-    te = np.zeros(npos)
-    th2 = np.zeros(npos)
-    Fo = np.zeros((npos, nslot))
-    Do = np.zeros((npos, nslot))
-    Ko = np.zeros((npos, nslot))
-    Po = np.zeros((npos, nslot, 2))
-    iters = np.zeros(npos, dtype=np.int64)
-    Xo = np.zeros((npos, n))
-    x = np.zeros(n)
-    x[1:] = phi_init
-    xt = np.zeros(n)
-    r = np.zeros(n)
-    J = np.zeros((n, n))
-    J0 = np.zeros((n, n))
-    W = np.zeros((n, n))
-    dx = np.zeros(n)
-    db = np.zeros(n)
-    dbar = np.zeros(n)
-    grad = np.zeros(4)
-    hess = np.zeros((3, 3))
-    info = np.zeros(NINFO)
-    idx = np.zeros(3, dtype=np.int64)
-    pos = np.zeros((6, nslot))  # rows G1.. U2S; the driver rows use the first nk columns
-    dl = np.full(nslot, 1.0)  # slot penetrations at the last solved state: all in play at first
-    kinds = np.zeros(nslot)
-    pts = np.zeros((nslot, 2))
-    near = np.zeros(nslot, dtype=np.bool_)
-    cand = np.zeros(nslot, dtype=np.bool_)
-    loc = np.zeros(n, dtype=np.int64)  # index in the reduced system, or -1
-    glo = np.zeros(n, dtype=np.int64)
+    te, th2 = curve[0], curve[1]
+    Fo, Do, Ko = slots[0], slots[1], slots[2]
+    x, xt, r, dx, db, dbar = vecs[0], vecs[1], vecs[2], vecs[3], vecs[4], vecs[5]
+    J, J0, W = mats[0], mats[1], mats[2]
+    loc, glo = ints[0], ints[1]  # index in the reduced system (or -1), and back
+    near, cand = flags[0], flags[1]
+    dl, kinds = sl[0], sl[1]  # slot penetrations at the last solved state, and contact kinds
+    for i in range(n):
+        x[i] = phi_init[i - 1] if i > 0 else 0.0
+    for s in range(nslot):
+        dl[s] = 1.0  # all in play at first
     _driven_joints(geo, kmin, nk, pos)
     # residual tolerance: relative to the load, but no tighter than round-off allows
     ftol = max(1e-8 * max(abs(torque), 1e3), 1e-14 * (kc * rb2 * rb2 + kphi))
@@ -278,14 +263,24 @@ def solve_curve(theta1s, cycles, win, geo, law, torque, kmin, nk, te_guess, xtol
         for s in range(nslot):
             Do[p, s] = dl[s]
             Ko[p, s] = kinds[s] + (10 if s % 2 == 1 else 0)
-            Po[p, s, 0], Po[p, s, 1] = pts[s, 0], pts[s, 1]
             Fo[p, s] = kc * dl[s] ** m1 if (kinds[s] != NONE and dl[s] >= 0.0) else 0.0
         te[p] = rb1 * th1 + rb2 * x[0]
         th2[p] = x[0]
-        Xo[p] = x
+        for i in range(n):
+            Xo[p, i] = x[i]
         current_te = te[p]
         iters[p] = it if ok else -max(it, 1)
-    return te, th2, Fo, Do, Ko, Po, iters, Xo
+
+
+def workspace(npos, nk):
+    """The arrays ``solve_curve`` fills and works in, for ``npos`` positions and a window of
+    ``nk`` driver teeth, in its argument order from ``curve``."""
+    n, nslot = 2 * nk + 2, 2 * nk
+    return (np.zeros((2, npos)), np.zeros((3, npos, nslot)), np.zeros(npos, dtype=np.int64),
+            np.zeros((npos, n)), np.zeros((6, n)), np.zeros((3, n, n)),
+            np.zeros((2, n), dtype=np.int64), np.zeros((2, nslot), dtype=np.bool_),
+            np.zeros((2, nslot)), np.zeros((nslot, 2)), np.zeros((6, nslot)), np.zeros(4),
+            np.zeros((3, 3)), np.zeros(NINFO), np.zeros(3, dtype=np.int64))
 
 
 @njit(cache=True)

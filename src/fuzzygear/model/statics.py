@@ -29,7 +29,7 @@ import numpy as np
 
 from ..errors import ConvergenceError
 from ._deviation import flank_vector, max_plus_material
-from ._static_kernel import solve_curve
+from ._static_kernel import solve_curve, workspace
 from .contact import FLANK, TIP1, TIP2
 from .system import MubocoPR, geometry_vector, law_vector
 
@@ -169,16 +169,19 @@ def static_ste(model: MubocoPR, positions: int = 64, xtol: float = 1e-10,
     phi = np.zeros(2 * nk + 1)
     parts = []
     for n in range(cycles):
-        out = solve_curve(theta1, cycle, win, geo, law, float(model.torque), kmin, nk, te0,
-                          xtol, max_iter, phi, mods, n)
+        work = workspace(cycle.size, nk)
+        solve_curve(theta1, cycle, win, geo, law, float(model.torque), kmin, nk, te0, xtol,
+                    max_iter, phi, mods, n, *work)
+        curve, slots, iters, X = work[:4]
+        out = (curve[0], curve[1], slots[0], slots[1], slots[2], iters, X)
         parts.append(out)
         if n + 1 < cycles:
-            te0, phi = out[0][-1], _next_cycle(out[7][-1, 1:], nk)
+            te0, phi = curve[0][-1], _next_cycle(X[-1, 1:], nk)
     if cycles == 1:
-        te, th2, F, D, K, _, iters, X = parts[0]
+        te, th2, F, D, K, iters, X = parts[0]
         ncyc = np.zeros(cycle.size, dtype=int)
     else:
-        te, th2, F, D, K, _, iters, X = (np.concatenate(v) for v in zip(*parts, strict=True))
+        te, th2, F, D, K, iters, X = (np.concatenate(v) for v in zip(*parts, strict=True))
         ncyc = np.repeat(np.arange(cycles), cycle.size)
         cycle = np.tile(cycle, cycles) + ncyc
         theta1 = np.tile(theta1, cycles) + ncyc * 2.0 * np.pi / p.pinion.teeth
