@@ -131,3 +131,56 @@ def test_sweep_peaks_at_the_mesh_natural_frequency(paper_case):
     # the speeds come back in their own places, whatever order they finish in
     one = speed_sweep(model, speeds[[4, 0]], s, settle=10, read=2, positions=16, rtol=1e-4)
     assert np.array_equal(one.dte_rms, res.dte_rms[[4, 0]])
+
+
+def test_segmented_settling_matches_one_window(paper_case):
+    """The sweep settles on a sliding tooth window; the same run on one window over all its
+    cycles (every tooth an unknown throughout) gives the same DTE and force factor."""
+    from fuzzygear.model import sweep as sw
+    from fuzzygear.model.dynamics import build_system
+
+    model = build_model(paper_case)
+    s0 = replace(DynamicSettings(), rtol=sw.SWEEP_RTOL)
+    st = static_ste(model, 64)
+    start = (st.state[0], int(st.teeth[0]), st.teeth.size, float(st.te[0]))
+    om, settle, read = 400.0, 9, 1
+    seg = sw._one_speed(om, model, s0, settle, read, 32, start)
+    # the full window, as the sweep ran before it was segmented
+    p = model.mesh_pair
+    s = replace(s0, speed=om, initial_speed=om, speed_ramp=(0.0, 0.0), torque_ramp=(0.0, 0.0),
+                cycles=read)
+    full = build_system(model, s, -settle, read)
+    assert full.n >= 1.5 * build_system(model, s, -settle, -settle + sw.SEGMENT).n
+    y0 = sw._initial_state(*start[:3], full, settle, om, p, start[3])
+    r = simulate(model, s, 32, t_read=settle * 2 * np.pi / p.pinion.teeth / om, y0=y0,
+                 samples=10)
+    te = r.ste.te * 1e3
+    w = model.torque / p.gear.base_radius
+    assert seg[0] == pytest.approx(np.ptp(te), rel=2e-3)
+    assert seg[1] == pytest.approx(np.sqrt(np.mean((te - te.mean()) ** 2)), rel=2e-3)
+    assert seg[2] == pytest.approx(r.ste.force.sum(axis=1).max() / w, rel=2e-3)
+
+
+def test_carry_keeps_the_common_teeth(paper_case):
+    from fuzzygear.model.dynamics import build_system, carry
+
+    model = build_model(paper_case)
+    s = DynamicSettings()
+    a, b = build_system(model, s, -8.0, -4.0), build_system(model, s, -4.0, 0.0)
+    rng = np.random.default_rng(1)
+    y = rng.normal(size=2 * a.n)
+    yb = carry(y, a, b)
+    assert yb[0] == y[0] and yb[b.n] == y[a.n]  # theta2 and its speed
+    # a driver tooth k in both windows keeps its angle and speed; the others of b start at
+    # rest (later cycles mesh teeth of lower k)
+    ka, kb = set(range(a.kmin, a.kmin + a.nk)), set(range(b.kmin, b.kmin + b.nk))
+    assert ka & kb and kb - ka
+    for k in ka & kb:
+        i, j = 1 + k - a.kmin, 1 + k - b.kmin
+        assert yb[j] == y[i] and yb[b.n + j] == y[a.n + i]
+    for k in kb - ka:
+        assert yb[1 + k - b.kmin] == 0.0 and yb[b.n + 1 + k - b.kmin] == 0.0
+    # and back: what a and b share comes home unchanged
+    back = carry(yb, b, a)
+    for k in ka & kb:
+        assert back[1 + k - a.kmin] == y[1 + k - a.kmin]

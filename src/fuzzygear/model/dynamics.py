@@ -245,9 +245,11 @@ class _Driver:
 
 
 def integrate(model: MubocoPR, settings: DynamicSettings, t_end, theta0, y0=None, c_range=None,
-              extra_teeth=0):
+              extra_teeth=0, first_step=None):
     """Integrate the equations of motion from t = 0 to ``t_end`` with the driver starting at
-    ``theta0``; the system starts at rest at TE = 0 (or at ``y0``).
+    ``theta0``; the system starts at rest at TE = 0 (or at ``y0``). ``c_range``: the driver's
+    cycle ratios the tooth window covers (default: those of the interval); ``first_step``: the
+    integrator's first step, s (default: its own choice).
 
     Returns (solution of scipy's solve_ivp with dense output, system, driver, rhs calls).
     """
@@ -290,14 +292,46 @@ def integrate(model: MubocoPR, settings: DynamicSettings, t_end, theta0, y0=None
     w_max = _highest_frequency(jac(0.0, y0), n, model)
     sol = solve_ivp(rhs, (0.0, t_end), y0, method="Radau", jac=jac, rtol=s.rtol,
                     atol=np.r_[np.full(n, s.atol), np.full(n, s.atol * w_max)],
-                    dense_output=True, max_step=s.max_step if s.max_step > 0 else np.inf)
+                    dense_output=True, max_step=s.max_step if s.max_step > 0 else np.inf,
+                    first_step=first_step)
     if not sol.success:
         raise RuntimeError(f"dynamic integration failed: {sol.message}")
     return sol, sys_, drv, counter[0]
 
 
+def carry(y, a: DynamicSystem, b: DynamicSystem):
+    """The state y = [q, q'] of system ``a`` on system ``b``'s tooth window: theta2 (and the
+    rim and hub with body compliance) as they are, each tooth in both windows by its index k
+    (driver) or j (driven), and a tooth only in ``b``'s at rest at its spring's free angle."""
+    na, nb = a.n, b.n
+    law = b.model.tooth
+    free = law.phi0 + np.copysign((abs(law.T0) / law.k_phi) ** (1.0 / law.n_kphi), law.T0)
+    out = np.zeros(2 * nb)
+    out[1:b.n_rigid] = free
+    for part in (0, 1):  # positions, then speeds
+        src, dst = y[part * na:(part + 1) * na], out[part * nb:(part + 1) * nb]
+        dst[0] = src[0]
+        if b.body:
+            dst[nb - 2:] = src[na - 2:]
+        for ia, ib in _common_teeth(a, b):
+            dst[ib] = src[ia]
+    return out
+
+
+def _common_teeth(a, b):
+    """(index in a's q, index in b's q) of every tooth in both windows."""
+    out = []
+    for k in range(max(a.kmin, b.kmin), min(a.kmin + a.nk, b.kmin + b.nk)):
+        out.append((1 + k - a.kmin, 1 + k - b.kmin))
+    # driven teeth j = -kmax..1-kmin, stored at 1 + nk + (j + kmax)
+    ka, kb = a.kmin + a.nk - 1, b.kmin + b.nk - 1
+    for j in range(max(-ka, -kb), min(1 - a.kmin, 1 - b.kmin) + 1):
+        out.append((1 + a.nk + j + ka, 1 + b.nk + j + kb))
+    return out
+
+
 def simulate(model: MubocoPR, settings: DynamicSettings = DynamicSettings(), positions=64,
-             t_read=None, y0=None, extra_teeth=0, samples=2000):
+             t_read=None, y0=None, extra_teeth=0, samples=2000, c_range=None):
     """Run the dynamic procedure and read the STE over ``settings.cycles`` mesh cycles.
 
     The driver starts so that the read phase begins at cycle ratio 0, at
@@ -314,7 +348,7 @@ def simulate(model: MubocoPR, settings: DynamicSettings = DynamicSettings(), pos
                                    s.speed))
     theta0 = p.pinion_angle_at_start - rot_read
     t_end = t_read + s.cycles * pitch / s.speed
-    sol, sys_, drv, calls = integrate(model, s, t_end, theta0, y0, extra_teeth=extra_teeth)
+    sol, sys_, drv, calls = integrate(model, s, t_end, theta0, y0, c_range, extra_teeth)
     nk = sys_.nk
     t = np.linspace(0.0, t_end, samples)
     hist = _histories(sol, t, drv, sys_, model)
@@ -431,5 +465,5 @@ def energy(sol, sys_, drv, model, t):
     return _histories(sol, np.atleast_1d(t), drv, sys_, model)[7]
 
 
-__all__ = ["DynamicResult", "DynamicSettings", "dynamic_ste", "energy", "integrate", "simulate",
-           "step"]
+__all__ = ["DynamicResult", "DynamicSettings", "carry", "dynamic_ste", "energy", "integrate",
+           "simulate", "step"]

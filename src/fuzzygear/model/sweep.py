@@ -15,7 +15,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from .dynamics import DynamicSettings, build_system, simulate
+from .dynamics import DynamicSettings, build_system, carry, integrate, simulate
 from .statics import static_ste
 from .system import MubocoPR
 
@@ -120,20 +120,42 @@ def speed_sweep(model: MubocoPR, speeds, settings: DynamicSettings | None = None
                        float(st.ste_um.mean()), k_mesh, m_eq, out[3].astype(int))
 
 
+SEGMENT = 4  # mesh cycles per settling segment
+
+
 def _one_speed(om, model, settings, settle, read, positions, start):
-    """(DTE peak-to-peak um, DTE RMS um, force factor, integrator steps) at speed ``om``."""
+    """(DTE peak-to-peak um, DTE RMS um, force factor, integrator steps) at speed ``om``.
+
+    The settling runs in segments of ``SEGMENT`` mesh cycles, each on the tooth window of its
+    own cycles, the state carried tooth by tooth from one to the next (a tooth entering starts
+    at rest at its free angle). One window over all of the run's cycles made every step work on
+    every tooth that meshes in any of them (80 unknowns for 30 settling and 4 read cycles on
+    the reference case, against 20 a segment), and the cost of a step grows with their cube
+    (the integrator's LU factorisations)."""
     x0, kmin_s, nk_s, te0 = start
     p = model.mesh_pair
+    pitch = 2 * np.pi / p.pinion.teeth
     s = replace(settings, speed=om, initial_speed=om, speed_ramp=(0.0, 0.0),
                 torque_ramp=(0.0, 0.0), cycles=read)
-    t_read = settle * 2 * np.pi / p.pinion.teeth / om
-    sys_ = build_system(model, s, -settle, read)
-    y0 = _initial_state(x0, kmin_s, nk_s, sys_, settle, om, p, te0)
-    r = simulate(model, s, positions, t_read=t_read, y0=y0, samples=10)
+    c0 = -float(settle)
+    seg = build_system(model, s, c0, min(c0 + SEGMENT, 0.0))
+    y = _initial_state(x0, kmin_s, nk_s, seg, settle, om, p, te0)
+    steps, first = 0, None
+    while c0 < 0.0:
+        c1 = min(c0 + SEGMENT, 0.0)
+        sol, seg, _, _ = integrate(model, s, (c1 - c0) * pitch / om,
+                                   p.pinion_angle_at_start + c0 * pitch, y, (c0, c1),
+                                   first_step=first)
+        steps += sol.t.size - 1
+        first = sol.t[-1] - sol.t[-2]
+        nxt = build_system(model, s, c1, min(c1 + SEGMENT, 0.0) if c1 < 0.0 else float(read))
+        y = carry(sol.y[:, -1], seg, nxt)
+        c0 = c1
+    r = simulate(model, s, positions, t_read=0.0, y0=y, samples=10, c_range=(0.0, float(read)))
     te = r.ste.te * 1e3
     w = model.torque / p.gear.base_radius
     return (np.ptp(te), np.sqrt(np.mean((te - te.mean()) ** 2)),
-            r.ste.force.sum(axis=1).max() / w, r.n_steps)
+            r.ste.force.sum(axis=1).max() / w, steps + r.n_steps)
 
 
 def _initial_state(x0, kmin_s, nk_s, sys_, shift, om, p, te0):
