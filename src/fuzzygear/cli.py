@@ -57,7 +57,14 @@ def ste(
 
 
 def _ste(config, out, solver):
-    from . import plots
+    from . import drawing
+
+    # the figures' process imports matplotlib while this one loads the model's kernels
+    with drawing.helper((*drawing.PLOTS, "fuzzygear.model.statics")) as drawer:
+        _ste_with(config, out, solver, drawer)
+
+
+def _ste_with(config, out, solver, drawer):
     from .config import build_model, load_case, solve_ste
     from .output import write_dynamic_csv, write_ste_outputs
     from .terminal import Column, show_table
@@ -66,13 +73,15 @@ def _ste(config, out, solver):
     model = build_model(case)
     res = solve_ste(case, solver)
     output_folder(out)
+    extra = ()
     if hasattr(res, "ste"):
         write_dynamic_csv(res, out / "dynamic.csv")
-        plots.save(plots.figure_dynamic(res), out / "dynamic.png")
-        console.print(f"dynamic run: {res.n_steps} steps; wrote {out / 'dynamic.csv'} and "
+        extra = (("figure_dynamic", (res,), out / "dynamic.png"),)
+        res_dyn, res = res, res.ste
+    files, cycles = write_ste_outputs(res, out, drawer, extra)
+    if extra:
+        console.print(f"dynamic run: {res_dyn.n_steps} steps; wrote {out / 'dynamic.csv'} and "
                       f"{out / 'dynamic.png'}")
-        res = res.ste
-    files, cycles = write_ste_outputs(res, out)
     s = res.summary()
     keys = ("mean", "peak_to_peak", "min", "max")
     over = "one mesh cycle" if cycles == 1 else f"{cycles} mesh cycles"
@@ -143,6 +152,7 @@ def _study(config, out, workers, scheduler, quiet, new, fem_dir, verbose):
     import time
     from contextlib import nullcontext
 
+    from . import drawing
     from .study.config import load_study
     from .study.execution import study_executor
     from .study.model import SteModel
@@ -157,7 +167,7 @@ def _study(config, out, workers, scheduler, quiet, new, fem_dir, verbose):
         table = _read_fem(fem_dir, cfg.load.torque)
         fem = (table.cycle_ratio, table.ste_um)
     # the folder is checked and locked before any worker starts: a refusal is one line
-    with study_folder(cfg, out, new):
+    with study_folder(cfg, out, new), drawing.helper(drawing.OUTPUTS) as drawer:
         t0 = time.perf_counter()
         todo = pending_runs(cfg, None if new else out)
         fe = cfg.solver.kind == "fem"
@@ -178,7 +188,7 @@ def _study(config, out, workers, scheduler, quiet, new, fem_dir, verbose):
             if todo:
                 sys.stderr.write(f"running {where}\n")
             oc = run_study(cfg, out, ex, where, quiet=quiet, new=new, config_text=text,
-                           fem=fem, locked=True)
+                           fem=fem, locked=True, drawer=drawer)
     phases = {"kernels and estimate": warm, **oc.phases} if verbose else None
     for line in summary_lines(cfg, oc, phases):
         console.print(line)

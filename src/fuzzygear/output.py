@@ -52,22 +52,37 @@ def write_ste_csv(result, path):
     return path
 
 
-def write_ste_outputs(result, out):
+def write_ste_outputs(result, out, drawer=None, extra=()):
     """``ste.csv`` and ``ste.png`` (over several mesh cycles: the STE against the driver's
-    rotation, and ``ste_spectrum.png``) into folder ``out``. Returns (files, mesh cycles)."""
-    from . import plots
-
+    rotation, and ``ste_spectrum.png``) into folder ``out``, and the ``extra`` figures
+    [(plot function's name in ``plots``, its arguments, path)]; the figures by the ``drawer``
+    (``drawing.helper``) if given. Returns (files, mesh cycles)."""
     out = Path(out)
     cycles = 1 if result.mesh_cycle is None else int(result.mesh_cycle.max()) + 1
     files = [write_ste_csv(result, out / "ste.csv")]
     if cycles == 1:
-        plots.save(plots.plot_ste(result), out / "ste.png")
-        return files + [out / "ste.png"], cycles
-    from .model.spectrum import ste_spectrum
+        figures = [("plot_ste", (result,), out / "ste.png")]
+    else:
+        from .model.spectrum import ste_spectrum
 
-    plots.save(plots.plot_ste_rotation(result), out / "ste.png")
-    plots.save(plots.plot_spectrum(ste_spectrum(result)), out / "ste_spectrum.png")
-    return files + [out / "ste.png", out / "ste_spectrum.png"], cycles
+        figures = [("plot_ste_rotation", (result,), out / "ste.png"),
+                   ("plot_spectrum", (ste_spectrum(result),), out / "ste_spectrum.png")]
+    figures = [*extra, *figures]
+    if drawer is None:
+        done = [draw_named(*f) for f in figures]
+    else:
+        from .drawing import run_all
+
+        done = run_all(drawer, [(draw_named, f) for f in figures])
+    return files + done[len(extra):], cycles
+
+
+def draw_named(name, args, path):
+    """Save ``plots.<name>(*args)`` as ``path``; returns the path."""
+    from . import plots
+
+    plots.save(getattr(plots, name)(*args), path)
+    return path
 
 
 def write_fem_csv(rows, torque, path):

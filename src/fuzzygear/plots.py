@@ -6,6 +6,8 @@ import matplotlib
 import numpy as np
 from matplotlib.figure import Figure
 
+from .cycle import membership_at, period, value_at  # noqa: F401 (the plots' API)
+
 
 def subplots(*args, figsize=(7, 4), **kw):
     """(Figure, Axes) like ``pyplot.subplots``, without pyplot: the figure belongs to no GUI
@@ -14,13 +16,14 @@ def subplots(*args, figsize=(7, 4), **kw):
     return fig, fig.subplots(*args, **kw)
 
 
-def period(cycle_ratio) -> float:
-    """The span of a curve over whole mesh cycles (equally spaced positions from c = 0): 1 for
-    one cycle, N for N cycles."""
-    c = np.asarray(cycle_ratio, float)
-    if c.size < 2 or c[0] != 0 or not np.allclose(np.diff(c), c[1] - c[0]):
-        return 1.0  # a few positions of one cycle (an FE study's)
-    return float(np.ceil(c[-1] + 0.5 * (c[1] - c[0]) - 1e-9))
+def warm_up():
+    """Load the fonts and the PNG writer on a blank figure, ahead of the real ones
+    (``drawing``)."""
+    import io
+
+    fig, ax = subplots(figsize=(1, 1))
+    ax.set_xlabel("µm")
+    fig.savefig(io.BytesIO(), format="png")
 
 
 def _axes(ax, figsize=(7, 4)):
@@ -175,21 +178,6 @@ def plot_fuzzy_bands(res, cycle_ratio, ax=None):
     ax.set_ylabel("STE (µm)")
     _legend_outside(ax)
     return ax
-
-
-def value_at(values, cycle_ratio, at):
-    """``values`` (..., positions) at cycle ratio ``at``: linear between positions, periodic
-    over the curve's cycles (``period``)."""
-    end = period(cycle_ratio)
-    c = np.append(cycle_ratio, end)
-    v = np.asarray(values, float)
-    rows = np.concatenate([v, v[..., :1]], axis=-1).reshape(-1, v.shape[-1] + 1)
-    return np.array([np.interp(at % end, c, r) for r in rows]).reshape(v.shape[:-1])
-
-
-def membership_at(res, cycle_ratio, at):
-    """Lower and upper STE per level at cycle ratio ``at`` (linear between positions)."""
-    return value_at(res.lower, cycle_ratio, at), value_at(res.upper, cycle_ratio, at)
 
 
 def plot_membership(res, cycle_ratio, at=0.2, ax=None, quantiles=None):

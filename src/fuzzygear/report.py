@@ -9,8 +9,8 @@ import numpy as np
 
 from .atomic import write_text
 from .config import build_model
+from .cycle import membership_at, value_at
 from .fuzzy import PiecewiseLinearFuzzyNumber
-from .plots import membership_at, value_at
 
 
 def _img(path):

@@ -18,6 +18,19 @@ def ignore_interrupt():
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
+def die_with_parent():
+    """A helper process (figures, outputs) must not outlive a killed study (Linux; elsewhere a
+    no-op), and leaves Ctrl-C to the study."""
+    ignore_interrupt()
+    try:
+        import ctypes
+        import signal
+
+        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        pass
+
+
 @contextmanager
 def study_executor(workers=None, scheduler=None, preload="fuzzygear.study.model"):
     """Yield (executor or None, description).

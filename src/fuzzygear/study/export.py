@@ -107,3 +107,9 @@ def write_dataset(outcome, cfg, path):
     with atomic_path(path) as tmp:
         ds.to_netcdf(tmp, engine=engine)
     return path
+
+
+def warm_up():
+    """What xarray loads on its first dataset and its first netCDF write (the dask it looks
+    for, scipy's netCDF writer), ahead of a study's outputs (``drawing``)."""
+    xr.Dataset({"x": ("i", np.zeros(1))}).to_netcdf(engine="scipy")

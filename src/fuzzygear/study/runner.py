@@ -14,7 +14,7 @@ from ..fuzzy import plan_transformation
 from ..fuzzy.adaptive import refine
 from ..fuzzy.transformation import evaluate, retransform
 from .config import StudyConfig
-from .execution import ignore_interrupt
+from .execution import die_with_parent
 from .lock import folder_lock
 from .model import SteModel
 from .progress import Progress
@@ -71,22 +71,24 @@ def study_folder(cfg: StudyConfig, out, new=False):
 
 def run_study(cfg: StudyConfig, out, executor=None, where="in this process", quiet=True,
               new=False, config_text="", outputs=True, model=None,
-              fem=None, locked=False) -> StudyOutcome:
+              fem=None, locked=False, drawer=None) -> StudyOutcome:
     """Run (or resume) the study of ``cfg`` into folder ``out``.
 
     Every finished evaluation is committed to ``out/runlog.sqlite`` as it arrives; a rerun
     evaluates only what is missing, and a failed evaluation is retried once. ``model``
     replaces the STE model (any picklable callable of the fuzzy parameters' paths); ``fem``
     (cycle_ratio, ste_um) is an FE reference drawn in Fig 5 and set against the fuzzy STE in
-    the report. ``locked``: the caller holds ``study_folder(cfg, out)`` already.
+    the report. ``locked``: the caller holds ``study_folder(cfg, out)`` already. ``drawer``:
+    processes from ``drawing.start(drawing.OUTPUTS, 2)`` that write the dataset and draw the
+    figures (default: this process writes the dataset, forked ones draw).
     """
     t0 = time.perf_counter()
     if locked:
         return _run_locked(cfg, Path(out), executor, where, quiet, new, config_text, outputs,
-                           model, fem, t0)
+                           model, fem, t0, drawer)
     with study_folder(cfg, out, new) as out:  # one study per folder, for its whole lifetime
         return _run_locked(cfg, out, executor, where, quiet, new, config_text, outputs, model,
-                           fem, t0)
+                           fem, t0, drawer)
 
 
 def pending_runs(cfg: StudyConfig, out=None) -> int:
@@ -125,7 +127,8 @@ def _retransform(plan, outputs, ok, failed, missing):
     return retransform(plan, outputs, ok, failures)
 
 
-def _run_locked(cfg, out, executor, where, quiet, new, config_text, outputs, model, fem, t0):
+def _run_locked(cfg, out, executor, where, quiet, new, config_text, outputs, model, fem, t0,
+                drawer=None):
     phases = {}
     plan = make_plan(cfg)
     ste = SteModel.from_case(cfg.case)
@@ -207,7 +210,7 @@ def _run_locked(cfg, out, executor, where, quiet, new, config_text, outputs, mod
     )
     if outputs:
         try:
-            _write_outputs(outcome, cfg, out, config_text, quiet, t0)
+            _write_outputs(outcome, cfg, out, config_text, quiet, t0, drawer)
         except KeyboardInterrupt:
             raise Interrupted(f"interrupted while writing the outputs (each is the old one or "
                               f"the new one, whole): all {res.n_evaluations} evaluations are in "
@@ -217,11 +220,10 @@ def _run_locked(cfg, out, executor, where, quiet, new, config_text, outputs, mod
     return outcome
 
 
-def _write_outputs(outcome, cfg, out, config_text, quiet, t0):
+def _write_outputs(outcome, cfg, out, config_text, quiet, t0, drawer=None):
     import sys
 
     from ..report import write_report
-    from .export import write_dataset
 
     def phase(name, what, fn):
         if not quiet:
@@ -231,13 +233,40 @@ def _write_outputs(outcome, cfg, out, config_text, quiet, t0):
         outcome.phases[name] = time.perf_counter() - t
         return got
 
-    outcome.files["dataset"] = phase("dataset", out / "study.nc",
-                                     lambda: write_dataset(outcome, cfg, out / "study.nc"))
-    outcome.files.update(phase("figures", "figures", lambda: write_figures(outcome, cfg, out)))
+    drawn = None
+    if drawer is not None:
+        from concurrent.futures import BrokenExecutor
+
+        try:
+            drawn = phase("dataset and figures (at once)", "dataset and figures",
+                          lambda: _drawn(drawer, outcome, cfg, out))
+        except BrokenExecutor:  # the helper died (killed, out of memory): this process draws
+            drawn = None
+    if drawn is not None:
+        outcome.files.update(drawn)
+    else:
+        from .export import write_dataset
+
+        outcome.files["dataset"] = phase("dataset", out / "study.nc",
+                                         lambda: write_dataset(outcome, cfg, out / "study.nc"))
+        outcome.files.update(phase("figures", "figures", lambda: write_figures(outcome, cfg, out)))
     outcome.wall_s = time.perf_counter() - t0  # the report states the time up to itself
     outcome.files["report"] = phase(
         "report", out / "report.html",
         lambda: write_report(outcome, cfg, out / "report.html", config_text))
+
+
+def _drawn(drawer, outcome, cfg, out):
+    """The dataset and the figures by the ``drawer`` (``drawing.helper``): the slowest
+    figure in one process, the rest and the dataset in the other."""
+    from ..drawing import run_all
+    from .export import write_dataset
+
+    args = _figure_args(outcome, cfg, out)
+    keys = ["influence_levels", *(k for k in args if k != "influence_levels")]
+    tasks = [(_draw, args[k]) for k in keys] + [(write_dataset, (outcome, cfg, out / "study.nc"))]
+    done = run_all(drawer, tasks)
+    return {**dict(zip(keys, done, strict=False)), "dataset": done[-1]}
 
 
 FIGURES = {"runs": "fig5_runs.png", "fuzzy": "fig6_fuzzy_ste.png",
@@ -255,17 +284,11 @@ def _draw(key, res, c, at, fem, path, quantiles=None):
     return path
 
 
-def _die_with_parent():
-    """A figure process must not outlive a killed study (Linux; elsewhere a no-op), and
-    leaves Ctrl-C to the study."""
-    ignore_interrupt()
-    try:
-        import ctypes
-        import signal
-
-        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
-    except (OSError, AttributeError):
-        pass
+def _figure_args(outcome, cfg, out):
+    res, c = outcome.result, outcome.cycle_ratio
+    q = outcome.probabilistic.quantiles if outcome.probabilistic is not None else None
+    return {k: (k, res, c, tuple(cfg.study.membership_at), outcome.fem, out / name, q)
+            for k, name in FIGURES.items()}
 
 
 def write_figures(outcome, cfg, out):
@@ -275,10 +298,7 @@ def write_figures(outcome, cfg, out):
     import os
     from concurrent.futures import ProcessPoolExecutor
 
-    res, c = outcome.result, outcome.cycle_ratio
-    q = outcome.probabilistic.quantiles if outcome.probabilistic is not None else None
-    args = {k: (k, res, c, tuple(cfg.study.membership_at), outcome.fem, out / name, q)
-            for k, name in FIGURES.items()}
+    args = _figure_args(outcome, cfg, out)
     n = min(len(args), os.cpu_count() or 1)
     if n < 2 or "fork" not in mp.get_all_start_methods():
         return {k: _draw(*a) for k, a in args.items()}
@@ -288,7 +308,7 @@ def write_figures(outcome, cfg, out):
     _FORKED = args
     try:
         with ProcessPoolExecutor(n, mp_context=mp.get_context("fork"),
-                                 initializer=_die_with_parent) as ex:
+                                 initializer=die_with_parent) as ex:
             futures = {k: ex.submit(_draw_forked, k) for k in args}
             return {k: f.result() for k, f in futures.items()}
     finally:

@@ -5,7 +5,7 @@ import time
 
 import numpy as np
 
-from ..plots import membership_at, value_at
+from ..cycle import membership_at, value_at
 from ..report import INFLUENCE, peak_to_peak
 
 

@@ -1,0 +1,28 @@
+"""Curves along the mesh cycle: their period and their values between positions (no plotting
+library, so that the summary and the report need none)."""
+
+import numpy as np
+
+
+def period(cycle_ratio) -> float:
+    """The span of a curve over whole mesh cycles (equally spaced positions from c = 0): 1 for
+    one cycle, N for N cycles."""
+    c = np.asarray(cycle_ratio, float)
+    if c.size < 2 or c[0] != 0 or not np.allclose(np.diff(c), c[1] - c[0]):
+        return 1.0  # a few positions of one cycle (an FE study's)
+    return float(np.ceil(c[-1] + 0.5 * (c[1] - c[0]) - 1e-9))
+
+
+def value_at(values, cycle_ratio, at):
+    """``values`` (..., positions) at cycle ratio ``at``: linear between positions, periodic
+    over the curve's cycles (``period``)."""
+    end = period(cycle_ratio)
+    c = np.append(cycle_ratio, end)
+    v = np.asarray(values, float)
+    rows = np.concatenate([v, v[..., :1]], axis=-1).reshape(-1, v.shape[-1] + 1)
+    return np.array([np.interp(at % end, c, r) for r in rows]).reshape(v.shape[:-1])
+
+
+def membership_at(res, cycle_ratio, at):
+    """Lower and upper STE per level at cycle ratio ``at`` (linear between positions)."""
+    return value_at(res.lower, cycle_ratio, at), value_at(res.upper, cycle_ratio, at)

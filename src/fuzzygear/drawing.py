@@ -1,0 +1,86 @@
+"""A process that imports the drawing and export libraries while the model runs.
+
+Importing matplotlib and xarray costs more than a small study's model runs (0.6 and 0.9 s
+here). A command forks this process before it loads the model's kernels, so that on a machine
+with a second core both happen at once; the outputs are then drawn and written from the
+results handed to it (pickled: it started before they existed), by itself and by processes it
+forks, which inherit its imports.
+"""
+
+import multiprocessing as mp
+import os
+import sys
+from concurrent.futures import ProcessPoolExecutor
+from contextlib import contextmanager
+
+PLOTS = ("fuzzygear.plots",)
+OUTPUTS = ("fuzzygear.plots", "fuzzygear.study.export")
+
+
+@contextmanager
+def helper(modules=PLOTS):
+    """The helper process for the duration of the block, or None where there is no second
+    core or no fork (the caller then draws and writes in-process). Enter it before any thread
+    starts."""
+    if (os.cpu_count() or 1) < 2 or "fork" not in mp.get_all_start_methods():
+        yield None
+        return
+    ex = ProcessPoolExecutor(1, mp_context=mp.get_context("fork"), initializer=_ready,
+                             initargs=(tuple(modules),))
+    ex.submit(_nothing)  # start it now
+    try:
+        yield ex
+    finally:
+        ex.shutdown(wait=True, cancel_futures=True)
+
+
+def run_all(ex, tasks, n=2):
+    """Results of ``tasks`` [(function, args), ...] (in their order), run by the helper ``ex``
+    and n - 1 processes it forks, the first task first."""
+    return ex.submit(_fan_out, tasks, n).result()
+
+
+def _nothing():
+    return None
+
+
+def _ready(modules):
+    import importlib
+
+    from .study.execution import die_with_parent
+
+    die_with_parent()
+    # xarray imports dask, if installed, to tell dask arrays from others: a second here, for
+    # nothing, as this process has none
+    sys.modules.setdefault("dask", None)
+    for name in modules:
+        mod = importlib.import_module(name)
+        warm = getattr(mod, "warm_up", None)
+        if warm is not None:
+            warm()
+
+
+_TASKS = None
+
+
+def _fan_out(tasks, n):
+    global _TASKS
+    if n < 2 or len(tasks) < 2:
+        return [fn(*args) for fn, args in tasks]
+    from .study.execution import die_with_parent
+
+    _TASKS = tasks  # the forked processes read them from the memory they fork with
+    try:
+        with ProcessPoolExecutor(n - 1, mp_context=mp.get_context("fork"),
+                                 initializer=die_with_parent) as pool:
+            # the first task to the forked process, the rest here as it runs
+            first = pool.submit(_task, 0)
+            rest = [fn(*args) for fn, args in tasks[1:]]
+            return [first.result(), *rest]
+    finally:
+        _TASKS = None
+
+
+def _task(i):
+    fn, args = _TASKS[i]
+    return fn(*args)
