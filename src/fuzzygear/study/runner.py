@@ -220,6 +220,9 @@ def _run_locked(cfg, out, executor, where, quiet, new, config_text, outputs, mod
     return outcome
 
 
+HAND_OVER = 16e6  # bytes of run curves up to which the outputs go to ``drawing.helper``
+
+
 def _write_outputs(outcome, cfg, out, config_text, quiet, t0, drawer=None):
     import sys
 
@@ -234,7 +237,9 @@ def _write_outputs(outcome, cfg, out, config_text, quiet, t0, drawer=None):
         return got
 
     drawn = None
-    if drawer is not None:
+    # a large study's curves stay here: pickled to the helper they would be held twice, while
+    # processes forked from this one read them in place
+    if drawer is not None and outcome.result.outputs.nbytes <= HAND_OVER:
         from concurrent.futures import BrokenExecutor
 
         try:
