@@ -89,9 +89,9 @@ def speed_sweep(model: MubocoPR, speeds, settings: DynamicSettings | None = None
 
     ``executor`` (a ``concurrent.futures`` executor) runs the speeds at once; ``progress(done,
     total)`` is called as each speed finishes. ``rtol`` replaces the settings' relative
-    tolerance: the integrator's steps follow it (9502 steps at 1e-6, 3560 at 1e-3 for 34 mesh
-    cycles at 400 rad/s on the reference case), while the DTE, its RMS and the force factor
-    agree to 0.02 % at 50 and 400 rad/s; the absolute tolerances stay the settings'.
+    tolerance: the integrator's steps follow it (11,453 steps at 1e-6, 4098 at 1e-3 for 34
+    mesh cycles at 400 rad/s on the reference case), while the DTE, its RMS and the force
+    factor agree to 0.02 % at 50 and 400 rad/s; the absolute tolerances stay the settings'.
     """
     settings = replace(settings or DynamicSettings(), rtol=rtol)
     speeds = np.asarray(speeds, float)
