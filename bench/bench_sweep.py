@@ -1,8 +1,9 @@
 """Benchmark: the speed sweep of the README, ``fuzzygear sweep examples/paper.toml --speeds
 50:400:8``, end to end through the CLI, on the default workers (all cores).
 
-Prints its wall time and the ratio to the issue-11 target of 30 s, and each speed's integrator
-steps. Run with nothing else on the machine:
+Prints its wall time and the ratio to the issue-11 target of 30 s, and each speed's DTE, force
+factor, drift (first against last cycle read) and cycles settled. Run with nothing else on the
+machine:
 
     python bench/bench_sweep.py [SPEEDS]
 """
@@ -32,7 +33,8 @@ def main():
     for r in rows:
         print(f"  {float(r['speed_rad_s']):6.1f} rad/s: DTE p-p {float(r['dte_pp_um']):.4f} um, "
               f"RMS {float(r['dte_rms_um']):.4f} um, force factor "
-              f"{float(r['mesh_force_factor']):.4f}")
+              f"{float(r['mesh_force_factor']):.4f}, drift {float(r['drift_pct']):.2f} %, settled "
+              f"{r['settled_cycles']} cycles")
 
 
 if __name__ == "__main__":

@@ -184,3 +184,21 @@ def test_carry_keeps_the_common_teeth(paper_case):
     back = carry(yb, b, a)
     for k in ka & kb:
         assert back[1 + k - a.kmin] == y[1 + k - a.kmin]
+
+
+def test_settling_until_steady(paper_case):
+    """Near its resonance the reference pair rings for tens of mesh cycles: after a fixed short
+    settling the TE read still drifts from cycle to cycle; settling on until a segment repeats
+    itself brings the drift under 2 % (and says how long it took). Read over one cycle the
+    drift cannot be told (NaN)."""
+    from fuzzygear.model import sweep as sw
+
+    model = build_model(paper_case)
+    s0 = replace(DynamicSettings(), rtol=sw.SWEEP_RTOL)
+    st = static_ste(model, 64)
+    start = (st.state[0], int(st.teeth[0]), st.teeth.size, float(st.te[0]))
+    fixed = sw._one_speed(400.0, model, s0, 8, 2, 32, start)
+    auto = sw._one_speed(400.0, model, s0, 8, 2, 32, start, 200)
+    assert fixed[4] > 0.05 and fixed[5] == 8
+    assert auto[4] < 0.02 and 8 < auto[5] < 200 and (auto[5] - 8) % sw.SEGMENT == 0
+    assert np.isnan(sw._one_speed(400.0, model, s0, 1, 1, 32, start)[4])

@@ -352,7 +352,10 @@ def sweep(
         "--speeds", help="pinion speeds, rad/s: 'start:stop:count' or 'w1,w2,...' (default: 11 "
         "speeds from 0.5 to 1.5 times the linear mesh resonance)")] = None,
     out: Annotated[Path, typer.Option("--out", help="output folder")] = Path("out/sweep"),
-    settle: Annotated[int, typer.Option("--settle", help="mesh cycles before reading")] = 30,
+    settle: Annotated[int, typer.Option("--settle", help="mesh cycles settled at least before "
+                                        "reading; more until the TE repeats to 1 %")] = 30,
+    max_settle: Annotated[int | None, typer.Option(
+        "--max-settle", help="mesh cycles settled at most (default: 4 x --settle)")] = None,
     read: Annotated[int, typer.Option("--read", help="mesh cycles read")] = 4,
     workers: Annotated[int | None, typer.Option("--workers", help="speeds run at once "
                                                 "(default: all cores)")] = None,
@@ -360,10 +363,10 @@ def sweep(
     rtol: Annotated[float, typer.Option("--rtol", help="integrator relative tolerance")] = 1e-3,
 ):
     """Dynamic transmission error and mesh-force factor against pinion speed."""
-    _guard(_sweep, config, speeds, out, settle, read, workers, quiet, rtol)
+    _guard(_sweep, config, speeds, out, settle, read, workers, quiet, rtol, max_settle)
 
 
-def _sweep(config, speeds, out, settle, read, workers, quiet, rtol):
+def _sweep(config, speeds, out, settle, read, workers, quiet, rtol, max_settle):
     import os
 
     import numpy as np
@@ -380,6 +383,8 @@ def _sweep(config, speeds, out, settle, read, workers, quiet, rtol):
         raise InputError("--speeds", "speeds must be positive")
     if settle < 1 or read < 1:
         raise InputError("--settle", "settle and read must be at least 1 cycle")
+    if max_settle is not None and max_settle < settle:
+        raise InputError("--max-settle", f"must be at least --settle ({settle}), got {max_settle}")
     if not 0 < rtol < 1:
         raise InputError("--rtol", f"must lie in (0, 1), got {rtol:g}")
     case = load_case(config)
@@ -395,7 +400,7 @@ def _sweep(config, speeds, out, settle, read, workers, quiet, rtol):
         try:
             res = speed_sweep(model, w, dynamic_settings(case), settle, read,
                               progress=lambda i, _: bar.advance(i - bar.done), executor=ex,
-                              rtol=rtol)
+                              rtol=rtol, max_settle=max_settle)
         finally:
             bar.close()
     output_folder(out)
@@ -403,6 +408,8 @@ def _sweep(config, speeds, out, settle, read, workers, quiet, rtol):
     plots.save(plots.figure_sweep(res), out / "sweep.png")
     console.print(f"mean mesh stiffness {res.k_mesh:.4e} N/mm, equivalent mass "
                   f"{res.m_eq:.4e} t: sqrt(k/m) = {res.natural_frequency:.5g} rad/s")
+    console.print(f"settled {res.settled.min()} to {res.settled.max()} mesh cycles before "
+                  f"reading {read}")
     console.print(f"largest DTE at mesh frequency {res.peak_mesh_frequency:.5g} rad/s "
                   f"({res.peak_mesh_frequency / res.natural_frequency:.3f} of sqrt(k/m))")
     if res.peak_at_end:
@@ -410,6 +417,14 @@ def _sweep(config, speeds, out, settle, read, workers, quiet, rtol):
         sys.stderr.write(f"warning: the largest DTE is at the {res.peak_at_end} speed of the "
                          "range, so the peak may lie beyond it; the linear resonance is at "
                          f"pinion speed {res.natural_frequency / z1:.4g} rad/s\n")
+    bad = res.unsettled()
+    if bad.size:
+        i = bad[np.argmax(res.drift[bad])]
+        sys.stderr.write(f"warning: at {bad.size} of the speeds the TE still changes between the "
+                         f"first and last cycle read, by up to {100 * res.drift[i]:.1f} % of its "
+                         f"peak-to-peak (at {res.speeds[i]:.4g} rad/s), after {res.settled[i]} "
+                         "cycles of settling: a larger --max-settle gives their steady state "
+                         "(drift_pct in sweep.csv)\n")
     console.print(f"wrote {out / 'sweep.csv'} and {out / 'sweep.png'}")
 
 

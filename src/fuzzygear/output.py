@@ -11,13 +11,17 @@ from .atomic import atomic_open
 
 def write_sweep_csv(res, path):
     """``sweep.csv``: pinion speed and mesh frequency (rad/s), DTE peak-to-peak and RMS (um),
-    dynamic mesh-force factor."""
+    dynamic mesh-force factor, the drift between the first and last cycle read (% of the
+    DTE peak-to-peak; ``SweepResult.drift``) and the mesh cycles settled before reading."""
+    nan = np.full(res.speeds.size, np.nan)
+    drift = res.drift if res.drift is not None else nan
+    settled = res.settled if res.settled is not None else nan
     with atomic_open(path, "w", newline="") as fh:
         wr = csv.writer(fh)
         wr.writerow(["speed_rad_s", "mesh_frequency_rad_s", "dte_pp_um", "dte_rms_um",
-                     "mesh_force_factor"])
+                     "mesh_force_factor", "drift_pct", "settled_cycles"])
         for row in zip(res.speeds, res.mesh_frequency, res.dte_pp, res.dte_rms,
-                       res.force_factor, strict=True):
+                       res.force_factor, 100.0 * drift, settled, strict=True):
             wr.writerow([f"{v:.8g}" for v in row])
     return path
 

@@ -331,12 +331,12 @@ def _common_teeth(a, b):
 
 
 def simulate(model: MubocoPR, settings: DynamicSettings = DynamicSettings(), positions=64,
-             t_read=None, y0=None, extra_teeth=0, samples=2000, c_range=None):
+             t_read=None, y0=None, extra_teeth=0, samples=2000, c_range=None, first_cycle=0):
     """Run the dynamic procedure and read the STE over ``settings.cycles`` mesh cycles.
 
-    The driver starts so that the read phase begins at cycle ratio 0, at
-    ``t_read = max(ramp ends) + settle``; the system starts at rest at TE = 0 with the
-    unloaded teeth (or at ``y0``).
+    The driver starts so that the read phase begins at cycle ratio ``first_cycle`` (an
+    integer), at ``t_read = max(ramp ends) + settle``; the system starts at rest at TE = 0 with
+    the unloaded teeth (or at ``y0``).
     """
     s = settings
     p = model.mesh_pair
@@ -346,7 +346,7 @@ def simulate(model: MubocoPR, settings: DynamicSettings = DynamicSettings(), pos
     t_read = max(s.speed_ramp[1], s.torque_ramp[1]) + s.settle if t_read is None else t_read
     rot_read = float(step_integral(t_read, s.speed_ramp[0], s.initial_speed, s.speed_ramp[1],
                                    s.speed))
-    theta0 = p.pinion_angle_at_start - rot_read
+    theta0 = p.pinion_angle_at_start + first_cycle * pitch - rot_read
     t_end = t_read + s.cycles * pitch / s.speed
     sol, sys_, drv, calls = integrate(model, s, t_end, theta0, y0, c_range, extra_teeth)
     nk = sys_.nk
@@ -354,8 +354,8 @@ def simulate(model: MubocoPR, settings: DynamicSettings = DynamicSettings(), pos
     hist = _histories(sol, t, drv, sys_, model)
     # the read cycle(s), at the times the driver passes each position
     c_read = np.arange(positions * s.cycles) / positions
-    t_pos = _times_of_rotation(drv, theta0, p.pinion_angle_at_start + c_read * pitch, t_read,
-                               t_end)
+    t_pos = _times_of_rotation(drv, theta0, p.pinion_angle_at_start + (first_cycle + c_read)
+                               * pitch, t_read, t_end)
     ste = _ste_at(sol, t_pos, drv, sys_, model, c_read % 1.0)
     load = step(hist[0], s.torque_ramp[0], 0.0, s.torque_ramp[1], model.torque)
     return DynamicResult(*hist, teeth=np.arange(sys_.kmin, sys_.kmin + nk), ste=ste,

@@ -31,6 +31,8 @@ class SweepResult:
     k_mesh: float                # N/mm
     m_eq: float                  # t
     n_steps: np.ndarray
+    drift: np.ndarray | None = None  # see ``_one_speed``; NaN with one read cycle
+    settled: np.ndarray | None = None  # mesh cycles each speed settled
 
     @property
     def natural_frequency(self) -> float:
@@ -49,6 +51,13 @@ class SweepResult:
             if a < 0:
                 return float(np.clip(-b / (2 * a), x[0], x[-1]))
         return float(f[i])
+
+    def unsettled(self, tol=0.02):
+        """Indices of the speeds whose drift exceeds ``tol`` (their transient had not died out
+        when the reading began: a longer settling gives their steady state)."""
+        if self.drift is None:
+            return np.zeros(0, int)
+        return np.flatnonzero(np.nan_to_num(self.drift) > tol)
 
     @property
     def peak_at_end(self) -> str | None:
@@ -84,8 +93,12 @@ SWEEP_RTOL = 1e-3
 
 def speed_sweep(model: MubocoPR, speeds, settings: DynamicSettings | None = None,
                 settle=30, read=4, positions=32, progress=None, executor=None,
-                rtol=SWEEP_RTOL) -> SweepResult:
+                rtol=SWEEP_RTOL, max_settle=None) -> SweepResult:
     """DTE and dynamic mesh-force factor at each pinion speed (rad/s).
+
+    Each speed settles at least ``settle`` mesh cycles, and more, ``SEGMENT`` at a time, until
+    the TE of a segment's last cycle repeats its first to ``STEADY`` of its peak-to-peak, up to
+    ``max_settle`` cycles in all (default: 4 x ``settle``; equal to ``settle``: exactly that).
 
     ``executor`` (a ``concurrent.futures`` executor) runs the speeds at once; ``progress(done,
     total)`` is called as each speed finishes. ``rtol`` replaces the settings' relative
@@ -100,8 +113,9 @@ def speed_sweep(model: MubocoPR, speeds, settings: DynamicSettings | None = None
     p = model.mesh_pair
     k_mesh, m_eq, st = mesh_properties(model, settings)
     start = (st.state[0], int(st.teeth[0]), st.teeth.size, float(st.te[0]))  # c = 0, static
-    args = (model, settings, settle, read, positions, start)
-    out = np.zeros((4, speeds.size))
+    top = 4 * settle if max_settle is None else max(max_settle, settle)
+    args = (model, settings, settle, read, positions, start, top)
+    out = np.zeros((6, speeds.size))
     if executor is None:
         for i, om in enumerate(speeds):
             out[:, i] = _one_speed(float(om), *args)
@@ -117,45 +131,81 @@ def speed_sweep(model: MubocoPR, speeds, settings: DynamicSettings | None = None
             if progress:
                 progress(done, speeds.size)
     return SweepResult(speeds, p.pinion.teeth * speeds, out[0], out[1], out[2],
-                       float(st.ste_um.mean()), k_mesh, m_eq, out[3].astype(int))
+                       float(st.ste_um.mean()), k_mesh, m_eq, out[3].astype(int), out[4],
+                       out[5].astype(int))
 
 
 SEGMENT = 4  # mesh cycles per settling segment
+STEADY = 0.01  # a segment's drift (first against last cycle) that ends the settling
 
 
-def _one_speed(om, model, settings, settle, read, positions, start):
-    """(DTE peak-to-peak um, DTE RMS um, force factor, integrator steps) at speed ``om``.
+def _one_speed(om, model, settings, settle, read, positions, start, max_settle=None):
+    """(DTE peak-to-peak um, DTE RMS um, force factor, integrator steps, drift, cycles
+    settled) at speed ``om``. The drift is the largest change of the TE between the first and
+    the last cycle read, as a fraction of its peak-to-peak: in the steady state it is 0; a
+    transient that has not died out shows in it (NaN when one cycle is read).
 
     The settling runs in segments of ``SEGMENT`` mesh cycles, each on the tooth window of its
     own cycles, the state carried tooth by tooth from one to the next (a tooth entering starts
     at rest at its free angle). One window over all of the run's cycles made every step work on
     every tooth that meshes in any of them (80 unknowns for 30 settling and 4 read cycles on
     the reference case, against 20 a segment), and the cost of a step grows with their cube
-    (the integrator's LU factorisations)."""
+    (the integrator's LU factorisations). After ``settle`` cycles it goes on until a segment
+    drifts by less than ``STEADY``, up to ``max_settle`` cycles."""
     x0, kmin_s, nk_s, te0 = start
     p = model.mesh_pair
     pitch = 2 * np.pi / p.pinion.teeth
     s = replace(settings, speed=om, initial_speed=om, speed_ramp=(0.0, 0.0),
                 torque_ramp=(0.0, 0.0), cycles=read)
+    top = settle if max_settle is None else max_settle
     c0 = -float(settle)
-    seg = build_system(model, s, c0, min(c0 + SEGMENT, 0.0))
+    seg = build_system(model, s, c0, _segment_end(c0))
     y = _initial_state(x0, kmin_s, nk_s, seg, settle, om, p, te0)
     steps, first = 0, None
-    while c0 < 0.0:
-        c1 = min(c0 + SEGMENT, 0.0)
-        sol, seg, _, _ = integrate(model, s, (c1 - c0) * pitch / om,
-                                   p.pinion_angle_at_start + c0 * pitch, y, (c0, c1),
+    while True:
+        c1 = _segment_end(c0)
+        th0 = p.pinion_angle_at_start + c0 * pitch
+        sol, seg, _, _ = integrate(model, s, (c1 - c0) * pitch / om, th0, y, (c0, c1),
                                    first_step=first)
         steps += sol.t.size - 1
         first = sol.t[-1] - sol.t[-2]
-        nxt = build_system(model, s, c1, min(c1 + SEGMENT, 0.0) if c1 < 0.0 else float(read))
+        done = c1 >= 0.0 and (c1 + settle >= top or _drift(sol, seg, model, om, th0, c1 - c0,
+                                                             positions) < STEADY)
+        nxt = build_system(model, s, c1, c1 + read if done else _segment_end(c1))
         y = carry(sol.y[:, -1], seg, nxt)
         c0 = c1
-    r = simulate(model, s, positions, t_read=0.0, y0=y, samples=10, c_range=(0.0, float(read)))
+        if done:
+            break
+    r = simulate(model, s, positions, t_read=0.0, y0=y, samples=10, c_range=(c0, c0 + read),
+                 first_cycle=int(round(c0)))
     te = r.ste.te * 1e3
     w = model.torque / p.gear.base_radius
+    cyc = te.reshape(read, positions)
+    drift = np.max(np.abs(cyc[-1] - cyc[0])) / max(np.ptp(te), 1e-12) if read > 1 else np.nan
     return (np.ptp(te), np.sqrt(np.mean((te - te.mean()) ** 2)),
-            r.ste.force.sum(axis=1).max() / w, steps + r.n_steps)
+            r.ste.force.sum(axis=1).max() / w, steps + r.n_steps, drift, int(c0) + settle)
+
+
+def _segment_end(c0):
+    """The end of the segment from cycle ratio c0: SEGMENT cycles on, but not past 0 (the end
+    of the least settling) from below."""
+    return min(c0 + SEGMENT, 0.0) if c0 < 0.0 else c0 + SEGMENT
+
+
+def _drift(sol, sys_, model, om, th0, cycles, positions):
+    """A segment's drift: its last cycle's TE against its first, as a fraction of their
+    peak-to-peak (1 when the segment is one cycle: nothing to compare)."""
+    if cycles < 2:
+        return 1.0
+    from .dynamics import _hub_angles
+
+    p = model.mesh_pair
+    t = np.r_[np.arange(positions), (cycles - 1) * positions + np.arange(positions)]
+    t = t * (2 * np.pi / p.pinion.teeth) / positions / om
+    te = p.pinion.base_radius * (th0 + om * t) + p.gear.base_radius * _hub_angles(
+        sys_, sol.sol(t))
+    a, b = te[:positions], te[positions:]
+    return float(np.max(np.abs(b - a)) / max(np.ptp(te), 1e-15))
 
 
 def _initial_state(x0, kmin_s, nk_s, sys_, shift, om, p, te0):
