@@ -113,14 +113,14 @@ def _grey(mu):
     return str(0.68 * (1.0 - mu))
 
 
-def plot_runs(res, cycle_ratio, ax=None, fem=None, max_runs=2000):
+def plot_runs(res, cycle_ratio, ax=None, fem=None, max_runs=400):
     """Every run's STE along the mesh cycle, grey shade by membership level (darker = higher;
     paper Fig 5). ``fem``: optional (cycle_ratio, ste_um) drawn as a black line with crosses.
 
     A level with more than ``max_runs`` runs draws that many: every run that attains the level's
     lowest or highest STE at some position, and an even spread of the others (the title says
     how many were drawn); a hundred thousand curves would take most of a study's time to draw
-    and show no more."""
+    and show no more (2000 a level took 2.7 s of a 4-parameter study's 17, 400 take 0.7)."""
     from matplotlib.collections import LineCollection
 
     ax = _axes(ax)

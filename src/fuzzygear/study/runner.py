@@ -267,6 +267,10 @@ def _drawn(drawer, outcome, cfg, out):
     from ..drawing import run_all
     from .export import write_dataset
 
+    # computed here, once, they travel with the result (the summary needs them too); each
+    # process would otherwise compute them again
+    for method in ("hanss", "paper", "paper_unit_free"):
+        outcome.result.influence(method)
     args = _figure_args(outcome, cfg, out)
     keys = ["influence_levels", *(k for k in args if k != "influence_levels")]
     tasks = [(_draw, args[k]) for k in keys] + [(write_dataset, (outcome, cfg, out / "study.nc"))]
