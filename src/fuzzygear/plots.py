@@ -221,19 +221,16 @@ def _closed(cycle_ratio, values):
                                                                  axis=-1)
 
 
-def plot_influence_levels(res, cycle_ratio, method="paper_unit_free", ax=None):
+def plot_influence_levels(res, cycle_ratio, method="paper_unit_free", ax=None, colorbar=True):
     """Influence ratio of each parameter at each membership level along the cycle (Fig 7):
     the line style names the parameter, the colour (colour bar) the level."""
-    from matplotlib.cm import ScalarMappable
-    from matplotlib.colors import Normalize
     from matplotlib.lines import Line2D
 
     ax = _axes(ax)
     inf = res.influence(method)
     styles = ["-", "--", ":", "-."]
-    cmap = matplotlib.colormaps["viridis"]
+    cmap, norm = _level_colours(res)
     m = len(res.mu) - 1
-    norm = Normalize(0.0, max(res.mu[m - 1], 1e-9))
     for i, n in enumerate(res.names):
         for j in range(m):
             ax.plot(*_closed(cycle_ratio, inf.rho_levels[n][j]), styles[i % 4],
@@ -246,18 +243,36 @@ def plot_influence_levels(res, cycle_ratio, method="paper_unit_free", ax=None):
     handles = [Line2D([], [], color="k", ls=styles[i % 4], lw=1, label=n)
                for i, n in enumerate(res.names)]
     _legend_outside(ax, handles=handles)
-    bar = ax.figure.colorbar(ScalarMappable(norm, cmap), ax=ax, location="left", pad=0.02,
-                             fraction=0.04)
-    bar.set_label("membership level mu", fontsize=8)
+    if colorbar:
+        _level_bar(res, ax)
     return ax
 
 
+def _level_colours(res):
+    from matplotlib.colors import Normalize
+
+    m = len(res.mu) - 1
+    return matplotlib.colormaps["viridis"], Normalize(0.0, max(res.mu[m - 1], 1e-9))
+
+
+def _level_bar(res, ax):
+    from matplotlib.cm import ScalarMappable
+
+    fig = ax.flat[0].figure if hasattr(ax, "flat") else ax.figure
+    bar = fig.colorbar(ScalarMappable(*_level_colours(res)[::-1]), ax=ax, location="left",
+                       pad=0.02, fraction=0.04)
+    bar.set_label("membership level mu", fontsize=8)
+
+
 def figure_influence_levels(res, cycle_ratio):
+    """Fig 7 for the three measures, one above the other, with one colour bar of the levels
+    (one a panel cost the constrained layout most of the figure's time)."""
     fig, axes = subplots(3, 1, figsize=(9, 9), sharex=True)
     for ax, method in zip(axes, _MEASURES, strict=True):
-        plot_influence_levels(res, cycle_ratio, method, ax)
+        plot_influence_levels(res, cycle_ratio, method, ax, colorbar=False)
     for ax in axes[:-1]:
         ax.set_xlabel("")
+    _level_bar(res, axes)
     return fig
 
 
