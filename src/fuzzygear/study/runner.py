@@ -79,8 +79,9 @@ def run_study(cfg: StudyConfig, out, executor=None, where="in this process", qui
     replaces the STE model (any picklable callable of the fuzzy parameters' paths); ``fem``
     (cycle_ratio, ste_um) is an FE reference drawn in Fig 5 and set against the fuzzy STE in
     the report. ``locked``: the caller holds ``study_folder(cfg, out)`` already. ``drawer``:
-    processes from ``drawing.start(drawing.OUTPUTS, 2)`` that write the dataset and draw the
-    figures (default: this process writes the dataset, forked ones draw).
+    a ``drawing.helper(drawing.OUTPUTS)`` that writes the dataset and draws the figures when
+    the runs' curves are small (``HAND_OVER``); otherwise, and by default, this process writes
+    the dataset and processes forked from it draw.
     """
     t0 = time.perf_counter()
     if locked:
