@@ -157,21 +157,21 @@ def _one_speed(om, model, settings, settle, read, positions, start, max_settle=N
     pitch = 2 * np.pi / p.pinion.teeth
     s = replace(settings, speed=om, initial_speed=om, speed_ramp=(0.0, 0.0),
                 torque_ramp=(0.0, 0.0), cycles=read)
-    top = settle if max_settle is None else max_settle
+    last = float((settle if max_settle is None else max_settle) - settle)  # the last end
     c0 = -float(settle)
-    seg = build_system(model, s, c0, _segment_end(c0))
+    seg = build_system(model, s, c0, _segment_end(c0, last))
     y = _initial_state(x0, kmin_s, nk_s, seg, settle, om, p, te0)
     steps, first = 0, None
     while True:
-        c1 = _segment_end(c0)
+        c1 = _segment_end(c0, last)
         th0 = p.pinion_angle_at_start + c0 * pitch
         sol, seg, _, _ = integrate(model, s, (c1 - c0) * pitch / om, th0, y, (c0, c1),
                                    first_step=first)
         steps += sol.t.size - 1
         first = sol.t[-1] - sol.t[-2]
-        done = c1 >= 0.0 and (c1 + settle >= top or _drift(sol, seg, model, om, th0, c1 - c0,
-                                                             positions) < STEADY)
-        nxt = build_system(model, s, c1, c1 + read if done else _segment_end(c1))
+        done = c1 >= 0.0 and (c1 >= last or _drift(sol, seg, model, om, th0, c1 - c0,
+                                                   positions) < STEADY)
+        nxt = build_system(model, s, c1, c1 + read if done else _segment_end(c1, last))
         y = carry(sol.y[:, -1], seg, nxt)
         c0 = c1
         if done:
@@ -186,10 +186,10 @@ def _one_speed(om, model, settings, settle, read, positions, start, max_settle=N
             r.ste.force.sum(axis=1).max() / w, steps + r.n_steps, drift, int(c0) + settle)
 
 
-def _segment_end(c0):
+def _segment_end(c0, last):
     """The end of the segment from cycle ratio c0: SEGMENT cycles on, but not past 0 (the end
-    of the least settling) from below."""
-    return min(c0 + SEGMENT, 0.0) if c0 < 0.0 else c0 + SEGMENT
+    of the least settling) from below, nor past ``last`` (of the most)."""
+    return min(c0 + SEGMENT, 0.0 if c0 < 0.0 else last)
 
 
 def _drift(sol, sys_, model, om, th0, cycles, positions):
