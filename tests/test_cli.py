@@ -75,15 +75,15 @@ def test_dynamic_solver_writes_time_histories(tmp_path):
 
 
 def test_sweep_command(tmp_path):
-    p = run("sweep", PAPER, "--speeds", "300,420", "--settle", "3", "--read", "1", "--out",
-            tmp_path)
+    p = run("sweep", PAPER, "--speeds", "300,420", "--settle", "3", "--max-settle", "7",
+            "--read", "1", "--out", tmp_path)
     assert p.returncode == 0, p.stderr
     rows = list(csv.DictReader((tmp_path / "sweep.csv").open()))
     assert len(rows) == 2 and float(rows[1]["dte_rms_um"]) > float(rows[0]["dte_rms_um"])
     # the largest DTE at the range's end: the peak may lie beyond, and the user is told
     assert "warning: the largest DTE is at the highest speed" in p.stderr
-    # at least --settle cycles settled, at most 4 x as many by default
-    assert all(3 <= int(r["settled_cycles"]) <= 12 for r in rows)
+    # at least --settle cycles settled, at most --max-settle
+    assert all(3 <= int(r["settled_cycles"]) <= 7 for r in rows)
     assert run("sweep", PAPER, "--speeds", "fast", "--out", tmp_path).returncode == 2
     bad = run("sweep", PAPER, "--settle", "5", "--max-settle", "3", "--out", tmp_path)
     assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "--max-settle" in bad.stderr

@@ -118,7 +118,7 @@ def test_sweep_peaks_at_the_mesh_natural_frequency(paper_case):
     speeds = w_speed * np.linspace(0.7, 1.3, 7)
     with ThreadPoolExecutor(2) as ex:
         res = speed_sweep(model, speeds, s, settle=10, read=2, positions=16, executor=ex,
-                          rtol=1e-4)
+                          rtol=1e-4, max_settle=10)
     assert res.peak_mesh_frequency == pytest.approx(res.natural_frequency, rel=0.1)
     assert res.dte_rms.max() > 1.5 * res.dte_rms[[0, -1]].max()
     assert res.peak_at_end is None
@@ -129,7 +129,8 @@ def test_sweep_peaks_at_the_mesh_natural_frequency(paper_case):
     assert d[0] < w_speed < d[-1] and d.size % 2 == 1
     assert d[d.size // 2] == pytest.approx(w_speed)
     # the speeds come back in their own places, whatever order they finish in
-    one = speed_sweep(model, speeds[[4, 0]], s, settle=10, read=2, positions=16, rtol=1e-4)
+    one = speed_sweep(model, speeds[[4, 0]], s, settle=10, read=2, positions=16, rtol=1e-4,
+                      max_settle=10)
     assert np.array_equal(one.dte_rms, res.dte_rms[[4, 0]])
 
 
