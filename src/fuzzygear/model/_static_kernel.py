@@ -136,8 +136,8 @@ def solve_curve(theta1s, cycles, win, geo, law, torque, kmin, nk, te_guess, xtol
     The outputs go to te (mm) and theta2 (``curve``'s rows), F (N), delta (mm) and kinds per
     slot (``slots``' rows), the Newton iterations (negative where a position failed to
     converge) and the converged states x. The rest is workspace (``workspace`` allocates it
-    all: allocating here would compile a specialisation of numpy's allocators for each shape
-    and type, about a tenth of the kernel's compile time).
+    all: allocating here compiled a specialisation of numpy's allocators for each shape and
+    type, a quarter of the kernel's compile time, 19.0 s against 13.7-14.4 s here).
     """
     npos = theta1s.shape[0]
     nslot = 2 * nk

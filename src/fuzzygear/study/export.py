@@ -110,6 +110,6 @@ def write_dataset(outcome, cfg, path):
 
 
 def warm_up():
-    """What xarray loads on its first dataset and its first netCDF write (the dask it looks
-    for, scipy's netCDF writer), ahead of a study's outputs (``drawing``)."""
+    """What xarray loads on its first dataset and its first netCDF write (its backends,
+    scipy's netCDF writer), ahead of a study's outputs (``drawing``)."""
     xr.Dataset({"x": ("i", np.zeros(1))}).to_netcdf(engine="scipy")
