@@ -1,10 +1,15 @@
 """The helper process that draws and writes outputs (``fuzzygear.drawing``)."""
 
 import os
+import subprocess
+import sys
+from pathlib import Path
 
 import pytest
 
 from fuzzygear import drawing
+
+ROOT = Path(__file__).resolve().parents[1]
 
 
 def _pid_and(x):
@@ -24,17 +29,23 @@ def test_helper_runs_the_tasks_in_their_order_in_two_processes():
 
 
 def test_helper_keeps_dask_out():
-    import sys
-
-    with drawing.helper(()) as ex:
-        if ex is None:
-            pytest.skip("no second core or no fork here")
-        seen = ex.submit(_dask_blocked).result()
-    assert seen  # in the helper, xarray cannot import it
-    assert sys.modules.get("dask", "absent") is not None  # this process is untouched
+    """In a fresh command's process the helper cannot import dask (xarray would, to tell dask
+    arrays apart), and the process that started it still can. (Where dask is imported before
+    the fork, the helper has it already, at no cost.)"""
+    code = ("import sys\n"
+            "from fuzzygear import drawing\n"
+            "from tests.test_drawing import _dask_blocked\n"
+            "with drawing.helper(()) as ex:\n"
+            "    blocked = None if ex is None else ex.submit(_dask_blocked).result()\n"
+            "import dask\n"
+            "print(blocked, dask.__name__)\n")
+    p = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    blocked, name = p.stdout.split()
+    if blocked == "None":
+        pytest.skip("no second core or no fork here")
+    assert blocked == "True" and name == "dask"
 
 
 def _dask_blocked():
-    import sys
-
     return "dask" in sys.modules and sys.modules["dask"] is None
