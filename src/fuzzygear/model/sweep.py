@@ -180,8 +180,7 @@ def _one_speed(om, model, settings, settle, read, positions, start, max_settle=N
                  first_cycle=int(round(c0)))
     te = r.ste.te * 1e3
     w = model.torque / p.gear.base_radius
-    cyc = te.reshape(read, positions)
-    drift = np.max(np.abs(cyc[-1] - cyc[0])) / max(np.ptp(te), 1e-12) if read > 1 else np.nan
+    drift = _cycle_drift(te.reshape(read, positions))
     return (np.ptp(te), np.sqrt(np.mean((te - te.mean()) ** 2)),
             r.ste.force.sum(axis=1).max() / w, steps + r.n_steps, drift, int(c0) + settle)
 
@@ -193,10 +192,9 @@ def _segment_end(c0, last):
 
 
 def _drift(sol, sys_, model, om, th0, cycles, positions):
-    """A segment's drift: its last cycle's TE against its first, as a fraction of their
-    peak-to-peak (1 when the segment is one cycle: nothing to compare)."""
+    """A segment's drift (``_cycle_drift`` of its first and last cycle; NaN for one cycle)."""
     if cycles < 2:
-        return 1.0
+        return np.nan
     from .dynamics import _hub_angles
 
     p = model.mesh_pair
@@ -204,8 +202,15 @@ def _drift(sol, sys_, model, om, th0, cycles, positions):
     t = t * (2 * np.pi / p.pinion.teeth) / positions / om
     te = p.pinion.base_radius * (th0 + om * t) + p.gear.base_radius * _hub_angles(
         sys_, sol.sol(t))
-    a, b = te[:positions], te[positions:]
-    return float(np.max(np.abs(b - a)) / max(np.ptp(te), 1e-15))
+    return _cycle_drift(te.reshape(2, positions))
+
+
+def _cycle_drift(te):
+    """The last cycle's TE against the first (rows of ``te``), as a fraction of the
+    peak-to-peak of all; NaN with one cycle."""
+    if te.shape[0] < 2:
+        return np.nan
+    return float(np.max(np.abs(te[-1] - te[0])) / max(np.ptp(te), 1e-12))
 
 
 def _initial_state(x0, kmin_s, nk_s, sys_, shift, om, p, te0):
