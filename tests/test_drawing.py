@@ -49,3 +49,22 @@ def test_helper_keeps_dask_out():
 
 def _dask_blocked():
     return "dask" in sys.modules and sys.modules["dask"] is None
+
+
+def test_a_drawn_study_leaves_xarray_to_the_helper(tmp_path):
+    """With the helper writing the dataset, the command's own process never imports xarray
+    (with pandas and dask, about 60 MiB and a second here), and the dataset is written."""
+    from .test_study import small_study
+
+    cfg = small_study(tmp_path, levels=1, points=2)
+    code = ("import sys\n"
+            "from fuzzygear.cli import app\n"
+            f"app(['study', {str(cfg)!r}, '--out', {str(tmp_path / 'out')!r}, '--quiet'],\n"
+            "    standalone_mode=False)\n"
+            "print('xarray' in sys.modules)\n")
+    p = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    if (os.cpu_count() or 1) < 2:
+        pytest.skip("no second core: this process writes the dataset itself")
+    assert p.stdout.split()[-1] == "False"
+    assert (tmp_path / "out" / "study.nc").stat().st_size > 1000

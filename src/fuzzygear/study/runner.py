@@ -266,7 +266,6 @@ def _drawn(drawer, outcome, cfg, out):
     """The dataset and the figures by the ``drawer`` (``drawing.helper``): the slowest
     figure in one process, the rest and the dataset in the other."""
     from ..drawing import run_all
-    from .export import write_dataset
 
     # computed here, once, they travel with the result (the summary needs them too); each
     # process would otherwise compute them again
@@ -274,9 +273,16 @@ def _drawn(drawer, outcome, cfg, out):
         outcome.result.influence(method)
     args = _figure_args(outcome, cfg, out)
     keys = ["influence_levels", *(k for k in args if k != "influence_levels")]
-    tasks = [(_draw, args[k]) for k in keys] + [(write_dataset, (outcome, cfg, out / "study.nc"))]
+    tasks = [(_draw, args[k]) for k in keys] + [(_dataset, (outcome, cfg, out / "study.nc"))]
     done = run_all(drawer, tasks)
     return {**dict(zip(keys, done, strict=False)), "dataset": done[-1]}
+
+
+def _dataset(outcome, cfg, path):
+    # imported where it runs: xarray (and the dask it pulls in) cost this process a second
+    from .export import write_dataset
+
+    return write_dataset(outcome, cfg, path)
 
 
 FIGURES = {"runs": "fig5_runs.png", "fuzzy": "fig6_fuzzy_ste.png",
