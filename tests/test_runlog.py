@@ -5,10 +5,12 @@ import sqlite3
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from fuzzygear.errors import InputError
 from fuzzygear.study.config import load_study
-from fuzzygear.study.runlog import run_key
+from fuzzygear.study.runlog import run_key, run_keys
 from fuzzygear.study.runner import run_study
 
 from .conftest import PAPER
@@ -102,3 +104,14 @@ def test_a_log_with_old_positional_keys_is_rekeyed_from_its_names(tmp_path):
     fresh = run_study(swapped, tmp_path / "fresh", outputs=False)
     assert again.evaluated_now == 0
     assert np.array_equal(again.result.outputs, fresh.result.outputs)
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(st.text(min_size=1, max_size=12), min_size=1, max_size=5, unique=True),
+       st.data())
+def test_run_keys_are_run_key_of_every_row(names, data):
+    """The keys built at once are the reference ``run_key`` strings, for any names (quotes,
+    non-ASCII) and any floats (signed zero, infinities, NaN, subnormals)."""
+    rows = data.draw(st.lists(st.lists(st.floats(allow_nan=True), min_size=len(names),
+                                       max_size=len(names)), min_size=1, max_size=6))
+    assert run_keys(names, np.array(rows)) == [run_key(names, r) for r in rows]

@@ -45,6 +45,18 @@ def run_key(names, values) -> str:
     return json.dumps({n: repr(v) for n, v in pairs})
 
 
+def run_keys(names, points) -> list:
+    """``run_key(names, row)`` of every row of ``points`` (n, len(names)), the same strings
+    built without a JSON encoder per row: on a large study the keys cost the study's process
+    more than the runs' bookkeeping (names are encoded once; a float's ``repr`` needs no
+    escaping)."""
+    order = sorted(range(len(names)), key=lambda i: names[i])
+    heads = [json.dumps(names[i]) + ': "' for i in order]
+    rows = np.asarray(points, float).reshape(-1, len(names)).tolist()
+    return ["{" + ", ".join([h + repr(row[i]) + '"' for h, i in zip(heads, order, strict=True)])
+            + "}" for row in rows]
+
+
 class RunLog:
     """The run log at ``path``, bound to a study fingerprint."""
 
@@ -121,20 +133,20 @@ class RunLog:
         return {k: (s, a) for k, s, a in
                 self.db.execute("SELECT key, status, attempts FROM runs")}
 
-    def record(self, names, rows, results):
+    def record(self, names, rows, results, keys=None):
         """Log one batch of (ok, value or error, wall seconds, host) results, committed at
-        once."""
+        once. ``keys``: the rows' ``run_keys``, if the caller has them."""
         now = time.time()
+        keys = run_keys(names, rows) if keys is None else keys
         data = []
-        for row, (ok, value, wall_s, host) in zip(rows, results, strict=True):
+        for key, row, (ok, value, wall_s, host) in zip(keys, rows, results, strict=True):
             params = json.dumps(dict(zip(names, map(float, row), strict=True)))
             if ok:
                 arr = np.ascontiguousarray(value, dtype=np.float64)
-                data.append((run_key(names, row), params, "ok", arr.tobytes(),
-                             json.dumps(arr.shape), None, wall_s, host, now))
+                data.append((key, params, "ok", arr.tobytes(), json.dumps(arr.shape), None,
+                             wall_s, host, now))
             else:
-                data.append((run_key(names, row), params, "failed", None, None, str(value), wall_s,
-                             host, now))
+                data.append((key, params, "failed", None, None, str(value), wall_s, host, now))
         with self.db:
             self.db.executemany(
                 """INSERT INTO runs (key, params, status, output, shape, error, wall_s, host,
@@ -147,11 +159,13 @@ class RunLog:
                 data,
             )
 
-    def fill(self, names, points):
+    def fill(self, names, points, keys=None):
         """The outputs of the evaluations at the rows of ``points``, streamed into one array:
         (outputs (n, *shape), ok (n,), failures [(row index, error)], missing row indices).
-        No run is held twice: each stored curve is copied into its row as it is read."""
-        index = {run_key(names, r): i for i, r in enumerate(points)}
+        No run is held twice: each stored curve is copied into its row as it is read.
+        ``keys``: the rows' ``run_keys``, if the caller has them."""
+        keys = run_keys(names, points) if keys is None else keys
+        index = {k: i for i, k in enumerate(keys)}
         outputs = ok = None
         failures, seen = [], np.zeros(len(points), bool)
         cur = self.db.execute("SELECT key, status, output, shape, error FROM runs")

@@ -18,7 +18,7 @@ from .execution import die_with_parent
 from .lock import folder_lock
 from .model import SteModel
 from .progress import Progress
-from .runlog import RunLog, run_key
+from .runlog import RunLog, run_keys
 
 
 @dataclass
@@ -45,11 +45,12 @@ def make_plan(cfg: StudyConfig):
 MAX_ATTEMPTS = 2  # a failed evaluation is retried once
 
 
-def _todo(plan, log, max_attempts=MAX_ATTEMPTS, points=None):
+def _todo(log, keys, max_attempts=MAX_ATTEMPTS):
+    """Indices of the ``keys`` (``run_keys``) the log lacks or may retry."""
     done = log.finished()
     todo = []
-    for i, row in enumerate(plan.points if points is None else points):
-        st = done.get(run_key(plan.names, row))
+    for i, key in enumerate(keys):
+        st = done.get(key)
         if st is None or (st[0] == "failed" and st[1] < max_attempts):
             todo.append(i)
     return np.array(todo, dtype=int)
@@ -136,51 +137,56 @@ def _run_locked(cfg, out, executor, where, quiet, new, config_text, outputs, mod
     model = model or ste
     log = RunLog(out / "runlog.sqlite", cfg.fingerprint(), config_text, new)
     try:
-        todo = _todo(plan, log)
+        names = plan.names
+        # each key is built once: on a large study they cost this process more than the rest
+        # of a run's bookkeeping
+        keys = run_keys(names, plan.points)
+        todo = _todo(log, keys)
         reused = plan.n_evaluations - len(todo)
         prog = Progress(plan.n_evaluations, reused, quiet)
-        names = plan.names
 
-        def record(rows):
+        def record(rows, keys):
             def cb(idx, results):
-                log.record(names, rows[idx], results)
+                log.record(names, rows[idx], results, [keys[i] for i in idx])
                 prog.advance(len(idx))
             return cb
 
         counts = {"evaluated": 0, "retried": 0}
 
-        def run(points, todo):
+        def run(points, keys, todo):
             for attempt in range(MAX_ATTEMPTS):
                 if attempt:
-                    todo = _todo(plan, log, points=points)
+                    todo = _todo(log, keys)
                     counts["retried"] += len(todo)
                     prog.total += len(todo)
                 if len(todo) == 0:
                     break
-                rows = points[todo]
+                rows, row_keys = points[todo], [keys[i] for i in todo]
                 # results are committed a chunk at a time as each chunk returns: in-process
                 # small chunks (a crash loses a few milliseconds of runs, a commit per run
                 # would cost as much as the run), for pools larger ones (per-task overhead)
                 size = 8 if executor is None else max(1, min(128, len(rows) // 64))
-                evaluate(model, names, rows, executor, chunksize=size, callback=record(rows),
-                         keep=False)
+                evaluate(model, names, rows, executor, chunksize=size,
+                         callback=record(rows, row_keys), keep=False)
                 counts["evaluated"] += len(todo)
 
         def through_log(new):
             # points beyond the plan (the adaptive scheme's refinements, the Monte Carlo
             # twin's design), run through the run log like the plan's
-            todo = _todo(plan, log, points=new)
+            new_keys = run_keys(names, new)
+            todo = _todo(log, new_keys)
             prog.total += len(new)
             prog.advance(len(new) - len(todo))
-            run(new, todo)
-            curves, ok, _, _ = log.fill(names, new)
+            run(new, new_keys, todo)
+            curves, ok, _, _ = log.fill(names, new, new_keys)
             return (curves if curves is not None else np.full((len(new), 0), np.nan)), ok
 
         errors = mc = None
+        planned = plan  # the adaptive scheme's refinement makes another
         try:
-            run(plan.points, todo)
+            run(plan.points, keys, todo)
             if plan.scheme == "adaptive":
-                curves, ok, _, _ = log.fill(names, plan.points)
+                curves, ok, _, _ = log.fill(names, plan.points, keys)
                 if curves is not None:
                     plan, _, _, errors = refine(plan, curves, ok, through_log, cfg.fuzzy.rtol)
             if cfg.study.sobol_samples:
@@ -194,7 +200,8 @@ def _run_locked(cfg, out, executor, where, quiet, new, config_text, outputs, mod
             prog.close()
         phases["evaluations"] = time.perf_counter() - t0
         t1 = time.perf_counter()
-        curves, ok, failed, missing = log.fill(names, plan.points)
+        curves, ok, failed, missing = log.fill(names, plan.points,
+                                              keys if plan is planned else None)
         stats = log.stats()
     finally:
         log.close()
