@@ -63,13 +63,14 @@ def study_executor(workers=None, scheduler=None, preload="fuzzygear.study.model"
         return
     from concurrent.futures import ProcessPoolExecutor
 
-    # forkserver: workers fork from a clean server that has already imported the model and its
-    # compiled kernels, so they start fast and never inherit this process's threads
+    # forkserver: workers fork from a clean server that has already imported the model and set
+    # up numba (warm_worker: once, not once per worker), so they start fast and never inherit
+    # this process's threads
     # one BLAS thread per worker: with n workers on n cores, OpenBLAS's own threads (the
     # integrator's LU solves) spin against each other and a dynamic run took 6x as long
     for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
         os.environ.setdefault(var, "1")
     ctx = mp.get_context("forkserver")
-    ctx.set_forkserver_preload([preload])
+    ctx.set_forkserver_preload([preload, "fuzzygear.study.warm_worker"])
     with ProcessPoolExecutor(max_workers=n, mp_context=ctx, initializer=ignore_interrupt) as ex:
         yield ex, f"on a local process pool ({n} workers)"
