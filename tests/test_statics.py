@@ -6,6 +6,7 @@ import pytest
 from fuzzygear.errors import ConvergenceError
 from fuzzygear.model import static_ste
 from fuzzygear.model.contact import NINFO, flank_contact
+from fuzzygear.model.statics import static_ste_batch
 from fuzzygear.model.system import geometry_vector
 from fuzzygear.params import pitch_point_lever_arms
 
@@ -157,3 +158,36 @@ def test_continuation_and_the_general_detection_do_not_change_the_answer(model_o
         curve = static_ste(m, 32)
         alone = [static_ste(m, cycle=[c]).te[0] for c in curve.cycle_ratio]
         assert np.max(np.abs(np.array(alone) - curve.te)) * 1e3 < 1e-9
+
+
+def test_a_batch_is_each_model_solved_alone_bit_for_bit(model_of):
+    """``static_ste_batch``'s rows equal ``static_ste``'s STE exactly, for laws, joints and
+    torques that differ along the batch: with flank deviations over several mesh cycles (each
+    set carries its own teeth from one cycle into the next), and with a reversed and a zero
+    torque among them (each set starts from its own first guess)."""
+    from dataclasses import replace
+
+    def batch(base, sets, cycles):
+        return [replace(base, tooth=replace(base.tooth, k_phi=k, joint_radius_offset=off),
+                        contact=replace(base.contact, k_con=kc), torque=t)
+                for k, off, kc, t in sets], cycles
+
+    deviated = model_of(geometry__runout=0.01, geometry__pitch_deviation_random=0.005,
+                        geometry__pitch_seed=1, geometry__tip_relief=0.01)
+    for models, cycles in (
+            batch(deviated, [(1.15e7, 0.0, 3.27e6, 1e5), (0.8e7, 0.5, 5e6, 1.2e5),
+                             (1.5e7, -0.5, 3e6, 8e4)], 3),
+            batch(model_of(), [(1.15e7, 0.0, 3.27e6, 1e5), (1.5e7, -0.5, 3e6, -8e4),
+                               (1.15e7, 0.2, 4e6, 0.0)], 1)):
+        got = static_ste_batch(models, 16, cycles=cycles)
+        assert got.shape == (3, 16 * cycles)
+        for m, row in zip(models, got, strict=True):
+            assert np.array_equal(row, static_ste(m, 16, cycles=cycles).ste_um)
+        assert np.ptp(got[:, 0]) > 0.5  # the sets differ: a row read from another would show
+
+
+def test_a_batch_refuses_other_pairs_and_names_the_model_that_failed(model_of):
+    with pytest.raises(ValueError, match="share the pair"):
+        static_ste_batch([model_of(), model_of({"geometry.backlash": 0.0})], 8)
+    with pytest.raises(ConvergenceError, match="model 0 of the batch: quasi-static position 0"):
+        static_ste_batch([model_of(), model_of()], 8, max_iter=1)

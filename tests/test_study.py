@@ -304,6 +304,23 @@ def test_law_values_replaced_in_the_built_model_equal_a_rebuilt_config():
     assert not np.array_equal(model(**{**values, "load.torque": 8e4}), expect)
 
 
+def test_a_chunk_of_runs_in_one_call_equals_each_run_alone():
+    """Given arrays (the fuzzy engine's batch), SteModel returns each run's curve, bit for bit
+    as its own call, in the order given, for runs mixing law values with a geometry value
+    (two built models, each solved as one batch)."""
+    model = SteModel.from_case(load_study(PAPER).case)
+    rng = np.random.default_rng(3)
+    n = 7
+    values = {"model.tooth.k_phi": rng.uniform(0.8e7, 1.5e7, n),
+              "geometry.backlash": rng.choice([0.05, 0.09], n),
+              "load.torque": rng.uniform(8e4, 1.2e5, n)}
+    rows = model(**values)
+    assert rows.shape == (n, 64) and model.batched
+    for j in range(n):
+        alone = model(**{k: float(v[j]) for k, v in values.items()})
+        assert np.array_equal(rows[j], alone)
+
+
 def test_both_netcdf_writers_give_the_same_dataset(tmp_path, monkeypatch):
     from fuzzygear.study import export
 

@@ -2,8 +2,9 @@
 
 from .body import BodyCompliance, annulus_torsional_stiffness
 from .laws import ContactLaw, ToothLaw, contact_force, spring_torque
-from .statics import SteResult, static_ste
+from .statics import SteResult, static_ste, static_ste_batch
 from .system import MubocoPR
 
 __all__ = ["BodyCompliance", "ContactLaw", "MubocoPR", "SteResult", "ToothLaw",
-           "annulus_torsional_stiffness", "contact_force", "spring_torque", "static_ste"]
+           "annulus_torsional_stiffness", "contact_force", "spring_torque", "static_ste",
+           "static_ste_batch"]

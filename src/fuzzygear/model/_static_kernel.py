@@ -272,15 +272,18 @@ def solve_curve(theta1s, cycles, win, geo, law, torque, kmin, nk, te_guess, xtol
         iters[p] = it if ok else -max(it, 1)
 
 
-def workspace(npos, nk):
+def workspace(npos, nk, sets=1):
     """The arrays ``solve_curve`` fills and works in, for ``npos`` positions and a window of
-    ``nk`` driver teeth, in its argument order from ``curve``."""
+    ``nk`` driver teeth, in its argument order from ``curve``: its four outputs with a leading
+    axis of ``sets`` parameter sets (row b is one call's), then the workspace, which calls can
+    share."""
     n, nslot = 2 * nk + 2, 2 * nk
-    return (np.zeros((2, npos)), np.zeros((3, npos, nslot)), np.zeros(npos, dtype=np.int64),
-            np.zeros((npos, n)), np.zeros((6, n)), np.zeros((3, n, n)),
-            np.zeros((2, n), dtype=np.int64), np.zeros((2, nslot), dtype=np.bool_),
-            np.zeros((2, nslot)), np.zeros((nslot, 2)), np.zeros((6, nslot)), np.zeros(4),
-            np.zeros((3, 3)), np.zeros(NINFO), np.zeros(3, dtype=np.int64))
+    return (np.zeros((sets, 2, npos)), np.zeros((sets, 3, npos, nslot)),
+            np.zeros((sets, npos), dtype=np.int64), np.zeros((sets, npos, n)),
+            np.zeros((6, n)), np.zeros((3, n, n)), np.zeros((2, n), dtype=np.int64),
+            np.zeros((2, nslot), dtype=np.bool_), np.zeros((2, nslot)), np.zeros((nslot, 2)),
+            np.zeros((6, nslot)), np.zeros(4), np.zeros((3, 3)), np.zeros(NINFO),
+            np.zeros(3, dtype=np.int64))
 
 
 @njit(cache=True)

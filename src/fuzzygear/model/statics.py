@@ -31,7 +31,7 @@ from ..errors import ConvergenceError
 from ._deviation import flank_vector, max_plus_material
 from ._static_kernel import solve_curve, workspace
 from .contact import FLANK, TIP1, TIP2
-from .system import MubocoPR, geometry_vector, law_vector
+from .system import KCON, M1, MubocoPR, geometry_vector, law_vector
 
 KIND_NAMES = {0: "none", FLANK: "flank", TIP1: "driver tip", TIP2: "driven tip"}
 
@@ -145,69 +145,132 @@ def static_ste(model: MubocoPR, positions: int = 64, xtol: float = 1e-10,
     ConvergenceError
         Naming the first position whose Newton iteration did not converge.
     """
+    cycle = _cycle_ratios(positions, cycle)
+    sol = _solve_sets([model], cycle, xtol, max_iter, cycles)
+    te, th2, F, D, K, iters, X = (v[0] for v in sol.outputs)
+    _check_converged(iters, sol.cycle, sol.theta1, max_iter)
+    p = model.mesh_pair
+    return SteResult(
+        cycle_ratio=sol.cycle, te=te, theta1=sol.theta1, theta2=th2, teeth=sol.teeth,
+        force=F[:, 0::2], back_force=F[:, 1::2], kind=K[:, 0::2].astype(int),
+        penetration=D[:, 0::2], iterations=iters, torque=float(model.torque), state=X,
+        mesh_cycle=sol.mesh_cycle, teeth_per_gear=(p.pinion.teeth, p.gear.teeth),
+    )
+
+
+def static_ste_batch(models, positions: int = 64, xtol: float = 1e-10, max_iter: int = 60,
+                     cycles: int = 1) -> np.ndarray:
+    """The STE (um) of each of ``models`` at the positions of ``static_ste``, one row a model:
+    a study's batch entry point. The set-up of a solve (the window, the flanks, the workspace)
+    is done once for the batch and each model is one kernel call into its rows of the outputs,
+    so the Python around a run (about a quarter of a reference-case run here) is mostly paid
+    once. Each model starts from its own first guess, not from its neighbour's solution: a row
+    equals ``static_ste(model, ...).ste_um`` bit for bit, whatever batch it was solved in.
+
+    The models may differ in their tooth and contact laws (the joint's placement included) and
+    their torque; they must share the pair, its flanks, the bodies and the driver.
+
+    Raises
+    ------
+    ConvergenceError
+        Naming the first model and position whose Newton iteration did not converge.
+    ValueError
+        If the models do not share their pair, flanks, bodies and driver.
+    """
+    models = list(models)
+    first = models[0]
+    shared = (first.pair, first.flanks, first.body, first.driver)
+    for m in models[1:]:
+        if (m.pair, m.flanks, m.body, m.driver) != shared:
+            raise ValueError("a batch's models must share the pair, its flanks, the bodies and "
+                             "the driver")
+    cycle = _cycle_ratios(positions, None)
+    sol = _solve_sets(models, cycle, xtol, max_iter, cycles)
+    for b, iters in enumerate(sol.outputs[5]):
+        _check_converged(iters, sol.cycle, sol.theta1, max_iter, f"model {b} of the batch: ")
+    return sol.outputs[0] * 1e3
+
+
+@dataclass(frozen=True)
+class _Solution:
+    outputs: tuple  # te, theta2, F, delta, kinds, iterations, states: each (sets, N, ...)
+    cycle: np.ndarray
+    theta1: np.ndarray
+    teeth: np.ndarray
+    mesh_cycle: np.ndarray
+
+
+def _cycle_ratios(positions, cycle):
     if cycle is None:
         if positions < 2:
             raise ValueError("positions must be >= 2")
-        cycle = np.arange(positions) / positions
-    cycle = np.asarray(cycle, float)
+        return np.arange(positions) / positions
+    return np.asarray(cycle, float)
+
+
+def _solve_sets(models, cycle, xtol, max_iter, cycles) -> _Solution:
+    """The kernel's outputs for every model (sharing the pair, flanks and driver) at the cycle
+    ratios ``cycle`` over ``cycles`` mesh cycles, the body's twist added to the TE."""
+    model = models[0]
     p = model.mesh_pair
-    geo = geometry_vector(model)
-    c = model.contact
-    law = law_vector(model)
     win = contact_window(model)
     kmin, kmax = _teeth(win, cycle.min(), cycle.max())
     nk = kmax - kmin + 1
     theta1 = p.pinion_angle_at_start + cycle * 2.0 * np.pi / p.pinion.teeth
+    mods = flank_vector(model.mesh_flanks, (p.pinion, p.gear))
+    geos = np.array([geometry_vector(m) for m in models])
+    laws = np.array([law_vector(m) for m in models])
+    torques = np.array([float(m.torque) for m in models])
     # first guess: the contact compliance alone; over-estimating the penetration would start
     # Newton from huge forces whose geometric stiffness is far from the solution's
-    w = abs(model.torque) / p.gear.base_radius
-    te0 = np.sign(model.torque) * (w / c.k_con) ** (1.0 / c.m1)
-    mods = flank_vector(model.mesh_flanks, (p.pinion, p.gear))
+    k_con, m1 = laws[:, KCON], laws[:, M1]
+    te0 = np.sign(torques) * (np.abs(torques) / p.gear.base_radius / k_con) ** (1.0 / m1)
     # start with the flanks apart rather than deep in each other (see te0): less the most plus
     # material any pair can have
-    te0 -= np.sign(model.torque) * max_plus_material(mods)
-    phi = np.zeros(2 * nk + 1)
+    te0 -= np.sign(torques) * max_plus_material(mods)
+    phi = np.zeros((len(models), 2 * nk + 1))
     parts = []
     for n in range(cycles):
-        work = workspace(cycle.size, nk)
-        solve_curve(theta1, cycle, win, geo, law, float(model.torque), kmin, nk, te0, xtol,
-                    max_iter, phi, mods, n, *work)
+        work = workspace(cycle.size, nk, len(models))
         curve, slots, iters, X = work[:4]
-        out = (curve[0], curve[1], slots[0], slots[1], slots[2], iters, X)
-        parts.append(out)
+        # one compiled call a set, into its rows of the outputs (C-contiguous, as the kernel
+        # was compiled for): the rest of a call's set-up is done once for all
+        for b in range(len(models)):
+            solve_curve(theta1, cycle, win, geos[b], laws[b], torques[b], kmin, nk, te0[b], xtol,
+                        max_iter, phi[b], mods, n, curve[b], slots[b], iters[b], X[b], *work[4:])
+        parts.append((curve[:, 0], curve[:, 1], slots[:, 0], slots[:, 1], slots[:, 2], iters,
+                      X))
         if n + 1 < cycles:
-            te0, phi = curve[0][-1], _next_cycle(X[-1, 1:], nk)
+            te0, phi = curve[:, 0, -1].copy(), _next_cycle(X[:, -1, 1:], nk)
     if cycles == 1:
-        te, th2, F, D, K, iters, X = parts[0]
+        outputs = parts[0]
         ncyc = np.zeros(cycle.size, dtype=int)
     else:
-        te, th2, F, D, K, iters, X = (np.concatenate(v) for v in zip(*parts, strict=True))
+        outputs = tuple(np.concatenate(v, axis=1) for v in zip(*parts, strict=True))
         ncyc = np.repeat(np.arange(cycles), cycle.size)
         cycle = np.tile(cycle, cycles) + ncyc
         theta1 = np.tile(theta1, cycles) + ncyc * 2.0 * np.pi / p.pinion.teeth
+    if model.body is not None:
+        twist = [m.body.twist_te(m.pair, m.torque, m.driver) for m in models]
+        outputs = (outputs[0] + np.array(twist)[:, None], *outputs[1:])
+    return _Solution(outputs, cycle, theta1, np.arange(kmin, kmax + 1), ncyc)
+
+
+def _check_converged(iters, cycle, theta1, max_iter, which=""):
     bad = np.flatnonzero(iters < 0)
     if bad.size:
         j = int(bad[0])
         raise ConvergenceError(
-            f"quasi-static position {j} (cycle ratio {cycle[j]:.4f}, driver angle "
+            f"{which}quasi-static position {j} (cycle ratio {cycle[j]:.4f}, driver angle "
             f"{theta1[j]:.6f} rad) did not converge in {max_iter} Newton iterations"
         )
-    teeth = np.arange(kmin, kmax + 1)
-    if model.body is not None:
-        te = te + model.body.twist_te(model.pair, model.torque, model.driver)
-    return SteResult(
-        cycle_ratio=cycle, te=te, theta1=theta1, theta2=th2, teeth=teeth,
-        force=F[:, 0::2], back_force=F[:, 1::2], kind=K[:, 0::2].astype(int),
-        penetration=D[:, 0::2], iterations=iters, torque=float(model.torque), state=X,
-        mesh_cycle=ncyc, teeth_per_gear=(p.pinion.teeth, p.gear.teeth),
-    )
 
 
 def _next_cycle(phi, nk):
-    """The teeth's rotations [driver kmin..kmax, driven -kmax..1-kmin] in the next mesh cycle's
-    window: every tooth moves one place on (driver k -> k + 1, driven jg -> jg - 1); the ones
-    entering start at 0 (the kernel puts them at their free angle)."""
+    """The teeth's rotations [driver kmin..kmax, driven -kmax..1-kmin] (one row a set) in the
+    next mesh cycle's window: every tooth moves one place on (driver k -> k + 1, driven
+    jg -> jg - 1); the ones entering start at 0 (the kernel puts them at their free angle)."""
     out = np.zeros_like(phi)
-    out[1:nk] = phi[:nk - 1]
-    out[nk:-1] = phi[nk + 1:]
+    out[:, 1:nk] = phi[:, :nk - 1]
+    out[:, nk:-1] = phi[:, nk + 1:]
     return out

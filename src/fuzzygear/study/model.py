@@ -11,6 +11,7 @@ from functools import lru_cache
 import numpy as np
 
 from ..config import CaseConfig, build_model, solve_model, solver_cycles, validate
+from ..model import static_ste_batch
 
 # leaves that only change the model's laws or load: a run replaces them in the case's built
 # model instead of re-validating the config and rebuilding the gear pair (load_study has
@@ -57,9 +58,13 @@ class SteModel:
     """``SteModel(case)(**{"model.tooth.k_phi": 1.2e7, ...}) -> STE (um) at each position``.
 
     Parameter names are config paths; the mesh positions and the solver come from the case.
+    Given arrays, one value a run, it returns one row a run (``batched``): the quasi-static
+    solver then solves the runs that share one built model in one ``static_ste_batch`` call,
+    each row the same as the run's own call, bit for bit.
     """
 
     case_json: str
+    batched = True  # accepts arrays of values (the fuzzy engine's batch=True)
 
     @classmethod
     def from_case(cls, case: CaseConfig) -> "SteModel":
@@ -78,6 +83,8 @@ class SteModel:
         return np.arange(n * cycles) / n
 
     def __call__(self, **values) -> np.ndarray:
+        if any(np.ndim(v) for v in values.values()):
+            return self._rows(values)
         fast = {} if _analytic(self.case) else {k: float(v) for k, v in values.items()
                                                 if k in _LAW}
         others = tuple(sorted((k, v) for k, v in values.items() if k not in fast))
@@ -86,3 +93,27 @@ class SteModel:
         if isinstance(res, np.ndarray):  # the FE model: its STE at fem.study_positions
             return res
         return getattr(res, "ste", res).ste_um
+
+    def _rows(self, values) -> np.ndarray:
+        """One output row for each row of the value arrays ``values`` ({path: (k,)})."""
+        names = list(values)
+        rows = np.column_stack([np.asarray(values[n], float).ravel() for n in names])
+        if self.case.solver.kind != "static" or _analytic(self.case):
+            return np.array([self(**dict(zip(names, map(float, r), strict=True)))
+                             for r in rows])
+        law = [i for i, n in enumerate(names) if n in _LAW]
+        other = [i for i, n in enumerate(names) if n not in _LAW]
+        groups = {}  # the runs that share their non-law values share one built model
+        for j, r in enumerate(rows.tolist()):
+            groups.setdefault(tuple(sorted((names[i], r[i]) for i in other)), []).append(j)
+        out = [None] * len(rows)
+        for others, js in groups.items():
+            case, model = _built(self.case_json, others)
+            models = [_with_laws(model, {names[i]: float(rows[j, i]) for i in law})
+                      for j in js]
+            s = case.solver
+            ste = static_ste_batch(models, s.positions, s.xtol, s.max_iter,
+                                   solver_cycles(case))
+            for j, v in zip(js, ste, strict=True):
+                out[j] = v
+        return np.array(out)

@@ -166,8 +166,10 @@ def _run_locked(cfg, out, executor, where, quiet, new, config_text, outputs, mod
                 # small chunks (a crash loses a few milliseconds of runs, a commit per run
                 # would cost as much as the run), for pools larger ones (per-task overhead)
                 size = 8 if executor is None else max(1, min(128, len(rows) // 64))
-                evaluate(model, names, rows, executor, chunksize=size,
-                         callback=record(rows, row_keys), keep=False)
+                # a chunk in one call where the model takes arrays (SteModel: one compiled
+                # call for a chunk's runs that share a built model)
+                evaluate(model, names, rows, executor, batch=getattr(model, "batched", False),
+                         chunksize=size, callback=record(rows, row_keys), keep=False)
                 counts["evaluated"] += len(todo)
 
         def through_log(new):
