@@ -74,6 +74,24 @@ def test_runout_gives_a_once_per_revolution_te_of_the_eccentricity(paper_case):
     assert np.hypot(*fit) == pytest.approx(1e3 * e, rel=2e-3)
 
 
+def test_runout_under_a_reversed_torque_acts_along_the_back_line_of_action(paper_case):
+    """Coast side: a reversed torque loads the back flanks, whose line of action is the drive
+    one mirrored about the line of centres (direction pi/2 + alpha instead of pi/2 - alpha),
+    so the same eccentricity gives TE = e cos(angle - (pi/2 + alpha)). Before, a reversed
+    torque with any pitch deviation or runout never converged: the first guess put the drive
+    flanks in contact, and a stiff contact's Newton step could land on the separation."""
+    e, phi = 0.01, 0.3
+    case = case_with(paper_case, rigid=True, gear__runout=e, gear__runout_phase=phi)
+    model = build_model(case.with_values({"load.torque": -1e3}))
+    res = static_ste(model, 8, cycles=50)
+    assert np.all(res.force == 0) and np.all(res.back_force.sum(axis=1) > 0)
+    p = model.pair
+    th2 = res.theta2 - 2 * np.pi * res.mesh_cycle / p.gear.teeth
+    angle = th2 + np.pi + p.gear_phase + phi
+    expected = 1e3 * e * np.cos(angle - (np.pi / 2 + p.operating_pressure_angle))
+    assert np.abs(res.ste_um - res.ste_um.mean() - expected).max() < 0.01 * 1e3 * e
+
+
 def test_profile_slope_deviation_gives_the_kinematic_sawtooth(paper_case):
     # a pinion slope deviation f_Halpha: plus material f (s - s_mid) / L_alpha along the roll
     # length s; with rigid teeth the pair standing proudest carries, so TE = -max over the

@@ -192,11 +192,15 @@ def solve_curve(theta1s, cycles, win, geo, law, torque, kmin, nk, te_guess, xtol
                     break
                 continue
             converged = active == 0  # no torque and nothing touching: the rigid position
+            lost = False
             while it < maxit and not converged:
                 it += 1
                 for a in range(m):
                     db[a] = -r[a]
                 if not _solve(J, db[:m], dx[:m], W):
+                    # singular where the last step left no pair touching (a stiff contact's
+                    # step can land on the separation itself): close the gap again
+                    lost = active == 0 and torque != 0.0
                     break
                 step = 0.0
                 r0 = 0.0
@@ -229,8 +233,9 @@ def solve_curve(theta1s, cycles, win, geo, law, torque, kmin, nk, te_guess, xtol
                 for _ls in range(30):
                     for a in range(m):
                         xt[glo[a]] = x[glo[a]] + lam * dx[a]
-                    _assemble(xt, geo, law, torque, nk, cand, loc, glo, m, free, pos, r, J, dl,
-                              kinds, pts, grad, hess, info, idx, mods, kmin, ncyc, th1)
+                    active = _assemble(xt, geo, law, torque, nk, cand, loc, glo, m, free, pos,
+                                       r, J, dl, kinds, pts, grad, hess, info, idx, mods, kmin,
+                                       ncyc, th1)
                     for a in range(m):
                         db[a] = -r[a]
                     _solve(J0, db[:m], dbar[:m], W)
@@ -242,6 +247,8 @@ def solve_curve(theta1s, cycles, win, geo, law, torque, kmin, nk, te_guess, xtol
                     lam *= 0.5
                 for a in range(m):
                     x[glo[a]] = xt[glo[a]]
+            if lost:
+                continue
             if not converged:
                 break
             # the rest of the general detection's slots at the converged state: one that

@@ -226,8 +226,11 @@ def _solve_sets(models, cycle, xtol, max_iter, cycles) -> _Solution:
     k_con, m1 = laws[:, KCON], laws[:, M1]
     te0 = np.sign(torques) * (np.abs(torques) / p.gear.base_radius / k_con) ** (1.0 / m1)
     # start with the flanks apart rather than deep in each other (see te0): less the most plus
-    # material any pair can have
-    te0 -= np.sign(torques) * max_plus_material(mods)
+    # material any pair can have, under either torque: the drive flanks touch at TE = 0, so a
+    # reversed torque's guess moved the other way put them in contact, and Newton, pushed off
+    # them, lost every contact (a reversed torque with any deviation never converged); at no
+    # torque the guess stays where the drive flanks touch, for the unloaded TE of the flanks
+    te0 -= (torques != 0.0) * max_plus_material(mods)
     phi = np.zeros((len(models), 2 * nk + 1))
     parts = []
     for n in range(cycles):
