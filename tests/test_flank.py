@@ -92,6 +92,18 @@ def test_runout_under_a_reversed_torque_acts_along_the_back_line_of_action(paper
     assert np.abs(res.ste_um - res.ste_um.mean() - expected).max() < 0.01 * 1e3 * e
 
 
+def test_zero_torque_with_proud_flanks_is_refused_naming_the_torque(paper_case):
+    """At no load a flank standing proud leaves the gear free anywhere in the backlash (no
+    unique equilibrium): refused in one line, where exact or relieved flanks rest where the
+    drive flanks touch, TE = 0."""
+    for proud in ({"gear__runout": 0.01}, {"pitch_deviation_random": 0.005, "pitch_seed": 1}):
+        model = build_model(case_with(paper_case, **proud).with_values({"load.torque": 0.0}))
+        with pytest.raises(InputError, match="load.torque: 0 with flanks that stand proud"):
+            static_ste(model, 8)
+    relieved = case_with(paper_case, tip_relief=0.01).with_values({"load.torque": 0.0})
+    assert np.all(static_ste(build_model(relieved), 8).ste_um == 0.0)
+
+
 def test_profile_slope_deviation_gives_the_kinematic_sawtooth(paper_case):
     # a pinion slope deviation f_Halpha: plus material f (s - s_mid) / L_alpha along the roll
     # length s; with rigid teeth the pair standing proudest carries, so TE = -max over the

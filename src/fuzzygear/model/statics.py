@@ -27,7 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import ConvergenceError
+from ..errors import ConvergenceError, InputError
 from ._deviation import flank_vector, max_plus_material
 from ._static_kernel import solve_curve, workspace
 from .contact import FLANK, TIP1, TIP2
@@ -218,6 +218,12 @@ def _solve_sets(models, cycle, xtol, max_iter, cycles) -> _Solution:
     nk = kmax - kmin + 1
     theta1 = p.pinion_angle_at_start + cycle * 2.0 * np.pi / p.pinion.teeth
     mods = flank_vector(model.mesh_flanks, (p.pinion, p.gear))
+    proud = max_plus_material(mods)
+    if proud > 0.0 and any(m.torque == 0.0 for m in models):
+        raise InputError("load.torque", "0 with flanks that stand proud of the involute "
+                         "(pitch deviations, runout, crowning, a form or slope deviation): "
+                         "the unloaded gear may rest anywhere in the backlash; for the "
+                         "unloaded TE give a light load, such as 1 % of the working torque")
     geos = np.array([geometry_vector(m) for m in models])
     laws = np.array([law_vector(m) for m in models])
     torques = np.array([float(m.torque) for m in models])
@@ -230,7 +236,7 @@ def _solve_sets(models, cycle, xtol, max_iter, cycles) -> _Solution:
     # reversed torque's guess moved the other way put them in contact, and Newton, pushed off
     # them, lost every contact (a reversed torque with any deviation never converged); at no
     # torque the guess stays where the drive flanks touch, for the unloaded TE of the flanks
-    te0 -= (torques != 0.0) * max_plus_material(mods)
+    te0 -= (torques != 0.0) * proud
     phi = np.zeros((len(models), 2 * nk + 1))
     parts = []
     for n in range(cycles):
