@@ -57,6 +57,14 @@ def run_keys(names, points) -> list:
             + "}" for row in rows]
 
 
+def iter_keys(names, points):
+    """(row index, ``run_key``) of every row of ``points``, built a block of rows at a time:
+    a list of all of them would hold 30 MB more on a study of 100,000 runs of five
+    parameters."""
+    for start in range(0, len(points), 4096):
+        yield from enumerate(run_keys(names, points[start:start + 4096]), start)
+
+
 class RunLog:
     """The run log at ``path``, bound to a study fingerprint."""
 
@@ -133,11 +141,11 @@ class RunLog:
         return {k: (s, a) for k, s, a in
                 self.db.execute("SELECT key, status, attempts FROM runs")}
 
-    def record(self, names, rows, results, keys=None):
+    def record(self, names, rows, results):
         """Log one batch of (ok, value or error, wall seconds, host) results, committed at
-        once. ``keys``: the rows' ``run_keys``, if the caller has them."""
+        once."""
         now = time.time()
-        keys = run_keys(names, rows) if keys is None else keys
+        keys = run_keys(names, rows)
         data = []
         for key, row, (ok, value, wall_s, host) in zip(keys, rows, results, strict=True):
             params = json.dumps(dict(zip(names, map(float, row), strict=True)))
@@ -159,13 +167,11 @@ class RunLog:
                 data,
             )
 
-    def fill(self, names, points, keys=None):
+    def fill(self, names, points):
         """The outputs of the evaluations at the rows of ``points``, streamed into one array:
         (outputs (n, *shape), ok (n,), failures [(row index, error)], missing row indices).
-        No run is held twice: each stored curve is copied into its row as it is read.
-        ``keys``: the rows' ``run_keys``, if the caller has them."""
-        keys = run_keys(names, points) if keys is None else keys
-        index = {k: i for i, k in enumerate(keys)}
+        No run is held twice: each stored curve is copied into its row as it is read."""
+        index = {key: i for i, key in iter_keys(names, points)}
         outputs = ok = None
         failures, seen = [], np.zeros(len(points), bool)
         cur = self.db.execute("SELECT key, status, output, shape, error FROM runs")

@@ -18,7 +18,7 @@ from .execution import die_with_parent
 from .lock import folder_lock
 from .model import SteModel
 from .progress import Progress
-from .runlog import RunLog, run_keys
+from .runlog import RunLog, iter_keys
 
 
 @dataclass
@@ -45,11 +45,11 @@ def make_plan(cfg: StudyConfig):
 MAX_ATTEMPTS = 2  # a failed evaluation is retried once
 
 
-def _todo(log, keys, max_attempts=MAX_ATTEMPTS):
-    """Indices of the ``keys`` (``run_keys``) the log lacks or may retry."""
+def _todo(plan, log, max_attempts=MAX_ATTEMPTS, points=None):
+    """Indices of the rows of ``points`` (default: the plan's) the log lacks or may retry."""
     done = log.finished()
     todo = []
-    for i, key in enumerate(keys):
+    for i, key in iter_keys(plan.names, plan.points if points is None else points):
         st = done.get(key)
         if st is None or (st[0] == "failed" and st[1] < max_attempts):
             todo.append(i)
@@ -137,58 +137,53 @@ def _run_locked(cfg, out, executor, where, quiet, new, config_text, outputs, mod
     model = model or ste
     log = RunLog(out / "runlog.sqlite", cfg.fingerprint(), config_text, new)
     try:
-        names = plan.names
-        # each key is built once: on a large study they cost this process more than the rest
-        # of a run's bookkeeping
-        keys = run_keys(names, plan.points)
-        todo = _todo(log, keys)
+        todo = _todo(plan, log)
         reused = plan.n_evaluations - len(todo)
         prog = Progress(plan.n_evaluations, reused, quiet)
+        names = plan.names
 
-        def record(rows, keys):
+        def record(rows):
             def cb(idx, results):
-                log.record(names, rows[idx], results, [keys[i] for i in idx])
+                log.record(names, rows[idx], results)
                 prog.advance(len(idx))
             return cb
 
         counts = {"evaluated": 0, "retried": 0}
 
-        def run(points, keys, todo):
+        def run(points, todo):
             for attempt in range(MAX_ATTEMPTS):
                 if attempt:
-                    todo = _todo(log, keys)
+                    todo = _todo(plan, log, points=points)
                     counts["retried"] += len(todo)
                     prog.total += len(todo)
                 if len(todo) == 0:
                     break
-                rows, row_keys = points[todo], [keys[i] for i in todo]
+                rows = points[todo]
                 # results are committed a chunk at a time as each chunk returns: in-process
                 # small chunks (a crash loses a few milliseconds of runs, a commit per run
                 # would cost as much as the run), for pools larger ones (per-task overhead)
                 size = 8 if executor is None else max(1, min(128, len(rows) // 64))
-                # a chunk in one call where the model takes arrays (SteModel: one compiled
-                # call for a chunk's runs that share a built model)
+                # a chunk in one call where the model takes arrays (SteModel: one
+                # static_ste_batch for a chunk's runs that share a built model)
                 evaluate(model, names, rows, executor, batch=getattr(model, "batched", False),
-                         chunksize=size, callback=record(rows, row_keys), keep=False)
+                         chunksize=size, callback=record(rows), keep=False)
                 counts["evaluated"] += len(todo)
 
         def through_log(new):
             # points beyond the plan (the adaptive scheme's refinements, the Monte Carlo
             # twin's design), run through the run log like the plan's
-            new_keys = run_keys(names, new)
-            todo = _todo(log, new_keys)
+            todo = _todo(plan, log, points=new)
             prog.total += len(new)
             prog.advance(len(new) - len(todo))
-            run(new, new_keys, todo)
-            curves, ok, _, _ = log.fill(names, new, new_keys)
+            run(new, todo)
+            curves, ok, _, _ = log.fill(names, new)
             return (curves if curves is not None else np.full((len(new), 0), np.nan)), ok
 
         errors = mc = None
-        planned = plan  # the adaptive scheme's refinement makes another
         try:
-            run(plan.points, keys, todo)
+            run(plan.points, todo)
             if plan.scheme == "adaptive":
-                curves, ok, _, _ = log.fill(names, plan.points, keys)
+                curves, ok, _, _ = log.fill(names, plan.points)
                 if curves is not None:
                     plan, _, _, errors = refine(plan, curves, ok, through_log, cfg.fuzzy.rtol)
             if cfg.study.sobol_samples:
@@ -202,8 +197,7 @@ def _run_locked(cfg, out, executor, where, quiet, new, config_text, outputs, mod
             prog.close()
         phases["evaluations"] = time.perf_counter() - t0
         t1 = time.perf_counter()
-        curves, ok, failed, missing = log.fill(names, plan.points,
-                                              keys if plan is planned else None)
+        curves, ok, failed, missing = log.fill(names, plan.points)
         stats = log.stats()
     finally:
         log.close()
