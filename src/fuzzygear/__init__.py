@@ -10,7 +10,8 @@ stays light):
 - ``load_case(path)``: a case TOML file as a validated ``CaseConfig``.
 - ``build_model(case)``: its MUBOCO-PR model (``MubocoPR``).
 - ``static_ste(model, positions=64)``: the quasi-static STE over one mesh cycle
-  (``SteResult``: ``ste_um``, ``summary()``, load sharing).
+  (``SteResult``: ``ste_um``, ``summary()``, load sharing); ``static_ste_batch(models)``: the
+  STE of many models of one pair (laws, joints and torques differing) at once, one row each.
 - ``solve_ste(case, kind=None)``: the case's solver (``"static"`` or ``"dynamic"``).
 - ``TriangularFuzzyNumber``, ``TrapezoidalFuzzyNumber``, ``GaussianFuzzyNumber``,
   ``PiecewiseLinearFuzzyNumber`` and ``transformation_method(model, numbers, ...)``: the fuzzy
@@ -30,7 +31,7 @@ __version__ = "0.1.0"
 
 _LAZY = {
     "load_case": "config", "build_model": "config", "solve_ste": "config",
-    "static_ste": "model",
+    "static_ste": "model", "static_ste_batch": "model",
     "TriangularFuzzyNumber": "fuzzy", "TrapezoidalFuzzyNumber": "fuzzy",
     "GaussianFuzzyNumber": "fuzzy", "PiecewiseLinearFuzzyNumber": "fuzzy",
     "transformation_method": "fuzzy",
