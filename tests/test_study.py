@@ -290,6 +290,23 @@ def test_the_pool_is_chosen_only_when_it_finishes_sooner():
     assert est.wall_s(4000, 2) == pytest.approx(2.0 + 2.0)
 
 
+def test_a_run_is_timed_only_where_the_choice_of_workers_waits_on_it():
+    """The pool is chosen untimed (its fork server started at once) for given workers, a
+    dynamic solver's runs and a large quasi-static study; a small one (the reference study's
+    241 runs of 64 positions) is timed, as in-process may finish sooner."""
+    from fuzzygear.study.schedule import POOL_POSITIONS, needs_timing
+
+    model = SteModel.from_case(load_study(PAPER).case)
+    if (os.cpu_count() or 1) < 2:
+        assert not needs_timing(model, 241, "static")
+        return
+    assert needs_timing(model, 241, "static")
+    assert needs_timing(model, int(POOL_POSITIONS // 64), "static")
+    assert not needs_timing(model, int(POOL_POSITIONS // 64) + 1, "static")
+    assert not needs_timing(model, 241, "dynamic")
+    assert not needs_timing(model, 241, "static", workers=1)
+
+
 def test_law_values_replaced_in_the_built_model_equal_a_rebuilt_config():
     """SteModel replaces law and load values in the case's built model (no config rebuild):
     the curve must be the one the config route gives, bit for bit, beside a geometry value."""

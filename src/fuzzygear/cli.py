@@ -157,7 +157,7 @@ def _study(config, out, workers, scheduler, quiet, new, fem_dir, verbose):
     from .study.execution import study_executor
     from .study.model import SteModel
     from .study.runner import pending_runs, run_study, study_folder
-    from .study.schedule import choose_workers, measure
+    from .study.schedule import workers_for
     from .study.summary import summary_lines
 
     cfg = load_study(config)
@@ -177,9 +177,7 @@ def _study(config, out, workers, scheduler, quiet, new, fem_dir, verbose):
             ccx_path()
             check_gmsh()
         if todo and not scheduler and not fe:  # an FE run takes long: all cores, no timing
-            # the first call compiles the kernels if the cache is cold: here, once
-            est = measure(SteModel.from_case(cfg.case))
-            workers = choose_workers(est, todo, workers)
+            workers = workers_for(SteModel.from_case(cfg.case), todo, cfg.solver.kind, workers)
         warm = time.perf_counter() - t0
         # everything in the run log already: no worker, no cluster, no kernel
         where_run = (study_executor(workers, scheduler) if todo

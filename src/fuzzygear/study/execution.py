@@ -63,6 +63,21 @@ def study_executor(workers=None, scheduler=None, preload="fuzzygear.study.model"
         return
     from concurrent.futures import ProcessPoolExecutor
 
+    with ProcessPoolExecutor(max_workers=n, mp_context=_fork_server(preload),
+                             initializer=ignore_interrupt) as ex:
+        yield ex, f"on a local process pool ({n} workers)"
+
+
+def start_pool(preload="fuzzygear.study.model"):
+    """Start the local pool's fork server now, before ``study_executor`` needs it (it uses the
+    same server), so that its imports and numba's set-up run while this process goes on."""
+    from multiprocessing import forkserver
+
+    _fork_server(preload)
+    forkserver.ensure_running()
+
+
+def _fork_server(preload):
     # forkserver: workers fork from a clean server that has already imported the model and set
     # up numba (warm_worker: once, not once per worker), so they start fast and never inherit
     # this process's threads
@@ -72,5 +87,4 @@ def study_executor(workers=None, scheduler=None, preload="fuzzygear.study.model"
         os.environ.setdefault(var, "1")
     ctx = mp.get_context("forkserver")
     ctx.set_forkserver_preload([preload, "fuzzygear.study.warm_worker"])
-    with ProcessPoolExecutor(max_workers=n, mp_context=ctx, initializer=ignore_interrupt) as ex:
-        yield ex, f"on a local process pool ({n} workers)"
+    return ctx

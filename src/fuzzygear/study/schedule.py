@@ -69,6 +69,40 @@ def choose_workers(est: Estimate, runs: int, workers=None) -> int:
     return cores if est.wall_s(runs, cores) < est.wall_s(runs, 1) else 1
 
 
+# quasi-static positions to solve (runs x positions a run) above which a local pool is chosen
+# without timing a run first: at 2 to 6 us a position, 1.2 to 3.6 s of runs against a worker's
+# start-up of about a second
+POOL_POSITIONS = 6e5
+
+
+def needs_timing(model, runs: int, kind: str, workers=None) -> bool:
+    """Whether the choice of workers for ``runs`` evaluations of ``model`` (``SteModel``)
+    waits on a timed run. It does not for ``workers`` given, on one core, for a dynamic
+    solver's runs (each far longer than a worker's start-up: all cores) and for more than
+    ``POOL_POSITIONS`` quasi-static positions to solve (all cores)."""
+    cores = os.cpu_count() or 1
+    return not (workers is not None or cores < 2 or kind != "static"
+                or runs * len(model.cycle_ratio()) > POOL_POSITIONS)
+
+
+def workers_for(model, runs: int, kind: str, workers=None) -> int:
+    """How many local workers ``runs`` evaluations of ``model`` get, with the pool's fork
+    server started at once where there will be a pool, so that its imports and numba's set-up
+    (one to two seconds here) overlap this process's work. Where the choice needs no timed run
+    (``needs_timing``) none is made: it would load the kernels in this process, which then
+    runs none; otherwise ``measure`` times one (compiling the kernels once if the cache is
+    cold) and ``choose_workers`` decides."""
+    from .execution import start_pool
+
+    if needs_timing(model, runs, kind, workers):
+        workers = choose_workers(measure(model), runs)
+    else:
+        workers = workers or os.cpu_count() or 1
+    if workers > 1:
+        start_pool()
+    return workers
+
+
 def outputs_s(runs: int, positions: int) -> float:
     """Expected time of a study's transformation and outputs, s (see ``OUTPUTS_S``)."""
     return OUTPUTS_S + OUTPUTS_PER_POINT_S * runs * positions
