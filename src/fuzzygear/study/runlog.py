@@ -200,6 +200,11 @@ class RunLog:
         return self.db.execute("SELECT COUNT(*) FROM runs WHERE status='ok' OR attempts >= ?",
                                (max_attempts,)).fetchone()[0]
 
+    def retryable(self, max_attempts: int) -> int:
+        """How many logged evaluations failed fewer than ``max_attempts`` times."""
+        return self.db.execute("SELECT COUNT(*) FROM runs WHERE status='failed' AND "
+                               "attempts < ?", (max_attempts,)).fetchone()[0]
+
     def stats(self) -> dict:
         q = self.db.execute(
             "SELECT status, COUNT(*), SUM(wall_s), MAX(attempts) FROM runs GROUP BY status")

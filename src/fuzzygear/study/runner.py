@@ -152,6 +152,8 @@ def _run_locked(cfg, out, executor, where, quiet, new, config_text, outputs, mod
 
         def run(points, todo):
             for attempt in range(MAX_ATTEMPTS):
+                if attempt and not log.retryable(MAX_ATTEMPTS):
+                    break  # nothing failed: no pass over every point's key for the retry
                 if attempt:
                     todo = _todo(plan, log, points=points)
                     counts["retried"] += len(todo)
