@@ -336,6 +336,10 @@ def test_a_chunk_of_runs_in_one_call_equals_each_run_alone():
     for j in range(n):
         alone = model(**{k: float(v[j]) for k, v in values.items()})
         assert np.array_equal(rows[j], alone)
+    # a dynamic run is solved alone either way: its chunks go one run at a time
+    data = model.case.model_dump()
+    data["solver"]["kind"] = "dynamic"
+    assert not SteModel.from_case(type(model.case).model_validate(data)).batched
 
 
 def test_both_netcdf_writers_give_the_same_dataset(tmp_path, monkeypatch):

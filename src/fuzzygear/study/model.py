@@ -58,13 +58,19 @@ class SteModel:
     """``SteModel(case)(**{"model.tooth.k_phi": 1.2e7, ...}) -> STE (um) at each position``.
 
     Parameter names are config paths; the mesh positions and the solver come from the case.
-    Given arrays, one value a run, it returns one row a run (``batched``): the quasi-static
-    solver then solves the runs that share one built model in one ``static_ste_batch`` call,
-    each row the same as the run's own call, bit for bit.
+    Given arrays, one value a run, it returns one row a run: the quasi-static solver then
+    solves the runs that share one built model in one ``static_ste_batch`` call, each row the
+    same as the run's own call, bit for bit.
     """
 
     case_json: str
-    batched = True  # accepts arrays of values (the fuzzy engine's batch=True)
+
+    @property
+    def batched(self) -> bool:
+        """Whether a chunk of runs is best given at once (the fuzzy engine's ``batch``): for the
+        quasi-static solver's batch; other solvers' runs go one by one either way, and a
+        chunk's failed run would have the engine run its others again."""
+        return self.case.solver.kind == "static" and not _analytic(self.case)
 
     @classmethod
     def from_case(cls, case: CaseConfig) -> "SteModel":

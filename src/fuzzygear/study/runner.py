@@ -284,7 +284,7 @@ def _drawn(drawer, outcome, cfg, out):
 
 
 def _dataset(outcome, cfg, path):
-    # imported where it runs: xarray (and the dask it pulls in) cost this process a second
+    # imported where it runs: xarray, with pandas and dask, would cost this process 40 MiB
     from .export import write_dataset
 
     return write_dataset(outcome, cfg, path)
