@@ -53,7 +53,7 @@ def _dask_blocked():
 
 def test_a_drawn_study_leaves_xarray_to_the_helper(tmp_path):
     """With the helper writing the dataset, the command's own process never imports xarray
-    (with pandas and dask, about 60 MiB and a second here), and the dataset is written."""
+    (with pandas and dask, about 40 MiB here), and the dataset is written."""
     from .test_study import small_study
 
     cfg = small_study(tmp_path, levels=1, points=2)
