@@ -31,8 +31,11 @@ def die_with_parent():
         pass
 
 
+MODEL = "fuzzygear.study.model"  # what a study's workers import before their first task
+
+
 @contextmanager
-def study_executor(workers=None, scheduler=None, preload="fuzzygear.study.model"):
+def study_executor(workers=None, scheduler=None, preload=MODEL):
     """Yield (executor or None, description).
 
     ``scheduler`` (or the environment's DASK_SCHEDULER_ADDRESS) selects a Dask cluster;
@@ -68,7 +71,7 @@ def study_executor(workers=None, scheduler=None, preload="fuzzygear.study.model"
         yield ex, f"on a local process pool ({n} workers)"
 
 
-def start_pool(preload="fuzzygear.study.model"):
+def start_pool(preload=MODEL):
     """Start the local pool's fork server now, before ``study_executor`` needs it (it uses the
     same server), so that its imports and numba's set-up run while this process goes on."""
     from multiprocessing import forkserver

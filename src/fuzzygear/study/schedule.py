@@ -94,13 +94,19 @@ def workers_for(model, runs: int, kind: str, workers=None) -> int:
     cold) and ``choose_workers`` decides."""
     from .execution import start_pool
 
-    if needs_timing(model, runs, kind, workers):
-        workers = choose_workers(measure(model), runs)
-    else:
-        workers = workers or os.cpu_count() or 1
+    workers = decide_workers(model, runs, kind, workers)
     if workers > 1:
         start_pool()
     return workers
+
+
+def decide_workers(model, runs: int, kind: str, workers=None, est=None) -> int:
+    """The workers ``workers_for`` gives (without starting anything): ``choose_workers`` on
+    ``est`` (timed here if None) where the choice ``needs_timing``, else the given workers or
+    all cores."""
+    if needs_timing(model, runs, kind, workers):
+        return choose_workers(est or measure(model), runs)
+    return workers or os.cpu_count() or 1
 
 
 def outputs_s(runs: int, positions: int) -> float:

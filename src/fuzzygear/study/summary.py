@@ -1,7 +1,6 @@
 """The lines a finished study prints: counts, the fuzzy STE at ``study.membership_at``, the
 influence measures (unit-free ones first), the files written. STE in µm."""
 
-import os
 import time
 
 import numpy as np
@@ -48,7 +47,7 @@ def plan_lines(cfg, out, workers=None):
     timed here."""
     from .model import SteModel
     from .runner import make_plan, pending_runs
-    from .schedule import choose_workers, measure, needs_timing, outputs_s, process_age_s
+    from .schedule import decide_workers, measure, outputs_s, process_age_s
 
     p = make_plan(cfg)
     todo = pending_runs(cfg, out)
@@ -59,10 +58,7 @@ def plan_lines(cfg, out, workers=None):
     model = SteModel.from_case(cfg.case)
     est = measure(model)
     kernels = time.perf_counter() - t0
-    # the study's own choice (``workers_for``)
-    n = (choose_workers(est, todo, workers) if needs_timing(model, todo, cfg.solver.kind,
-                                                            workers)
-         else workers or os.cpu_count() or 1)
+    n = decide_workers(model, todo, cfg.solver.kind, workers, est)  # the study's own choice
     where = "in this process" if n == 1 else f"on {n} workers"
     runs = est.wall_s(todo, n)
     outs = outputs_s(p.n_evaluations, cfg.solver.positions)
