@@ -3,15 +3,20 @@
 import sys
 
 
-def _numba_set_up():
-    return "numba.np.arraymath" in sys.modules  # imported by numba's first compiled call
+def _kernel_state():
+    from fuzzygear.model.aot import static_kernel
+
+    # numba.np.arraymath: imported by numba's first compiled call
+    return static_kernel()[1], "numba" in sys.modules, "numba.np.arraymath" in sys.modules
 
 
-def test_pool_workers_start_with_numba_set_up():
-    """The fork server sets numba's target up once (``warm_worker``), so a worker's first task
-    finds it done; a worker that had only imported the model would set it up on its first
-    compiled call, about 0.4 s here, each worker on its own."""
+def test_pool_workers_start_with_the_kernel_loaded():
+    """The fork server loads the kernel once (``warm_worker``), so a worker's first task finds
+    it loaded: the ahead-of-time one without numba at all, or else numba's target set up,
+    which a worker that had only imported the model would do on its first compiled call,
+    about 0.4 s here, each worker on its own."""
     from fuzzygear.study.execution import study_executor
 
     with study_executor(2) as (ex, _):
-        assert ex.submit(_numba_set_up).result()
+        ahead_of_time, numba, set_up = ex.submit(_kernel_state).result()
+    assert (not numba) if ahead_of_time else set_up

@@ -200,7 +200,9 @@ def test_plan_says_how_many(tmp_path):
     parts = [float(v) for v in re.findall(
         r"(?:start-up|kernels|runs|outputs) ([\d.]+) s", line)]
     assert len(parts) == 4 and abs(sum(parts) - total) <= 0.5 + 0.05 * len(parts)
-    assert min(parts) > 0
+    # the ahead-of-time kernel loads in about a millisecond: only its share may round to 0
+    start, kernels, runs, outs = parts
+    assert min(start, runs, outs) > 0 and kernels >= 0
 
 
 def test_fingerprint_ignores_what_the_evaluations_do_not_use(tmp_path):
@@ -358,8 +360,9 @@ def test_both_netcdf_writers_give_the_same_dataset(tmp_path, monkeypatch):
 
 
 def test_ctrl_c_ends_in_one_line_and_the_study_resumes(tmp_path):
-    # Ctrl-C reaches the whole foreground process group: the study and its pool's workers
-    cfg = small_study(tmp_path, levels=3, points=4, positions=600)
+    # Ctrl-C reaches the whole foreground process group: the study and its pool's workers;
+    # runs long enough (about 40 ms each) that it comes before the last
+    cfg = small_study(tmp_path, levels=3, points=4, positions=6000)
     out = tmp_path / "interrupted"
     proc = subprocess.Popen([sys.executable, "-m", "fuzzygear.cli", "study", str(cfg), "--out",
                              str(out), "--workers", "2", "--quiet"], stdout=subprocess.PIPE,

@@ -3,9 +3,9 @@
 import numpy as np
 from numba import njit
 
-from ._deviation import ON, plus_material
-from .contact import NINFO, NONE, slot_contact
-from .system import CCON, CPHI, KCON, KPHI, M1, M2, M3, NCPHI, NKPHI, PHI0, T0
+from ._deviation import plus_material
+from .contact import slot_contact
+from .layout import CCON, CPHI, KCON, KPHI, M1, M2, M3, NCPHI, NINFO, NKPHI, NONE, ON, PHI0, T0
 
 
 @njit(cache=True)

@@ -20,14 +20,12 @@ general detection's window, 14 unknowns, about 3 Newton iterations a position):
 
 import math
 
-import numpy as np
 from numba import njit
 
-from ._deviation import ON, plus_material
+from ._deviation import plus_material
 from .contact import (
     JA1,
     JA2,
-    NINFO,
     NONE,
     RB2,
     mirror_back,
@@ -35,7 +33,7 @@ from .contact import (
     slot_angles,
     slot_unknowns,
 )
-from .system import KCON, KPHI, M1, NKPHI, PHI0, T0
+from .layout import KCON, KPHI, M1, NKPHI, ON, PHI0, T0
 
 
 @njit(cache=True)
@@ -135,9 +133,9 @@ def solve_curve(theta1s, cycles, win, geo, law, torque, kmin, nk, te_guess, xtol
 
     The outputs go to te (mm) and theta2 (``curve``'s rows), F (N), delta (mm) and kinds per
     slot (``slots``' rows), the Newton iterations (negative where a position failed to
-    converge) and the converged states x. The rest is workspace (``workspace`` allocates it
-    all: allocating here compiled a specialisation of numpy's allocators for each shape and
-    type, a quarter of the kernel's compile time, 19.0 s against 13.7-14.4 s here).
+    converge) and the converged states x. The rest is workspace (``statics.workspace``
+    allocates it all: allocating here compiled a specialisation of numpy's allocators for each
+    shape and type, a quarter of the kernel's compile time, 19.0 s against 13.7-14.4 s here).
     """
     npos = theta1s.shape[0]
     nslot = 2 * nk
@@ -277,20 +275,6 @@ def solve_curve(theta1s, cycles, win, geo, law, torque, kmin, nk, te_guess, xtol
             Xo[p, i] = x[i]
         current_te = te[p]
         iters[p] = it if ok else -max(it, 1)
-
-
-def workspace(npos, nk, sets=1):
-    """The arrays ``solve_curve`` fills and works in, for ``npos`` positions and a window of
-    ``nk`` driver teeth, in its argument order from ``curve``: its four outputs with a leading
-    axis of ``sets`` parameter sets (row b is one call's), then the workspace, which calls can
-    share."""
-    n, nslot = 2 * nk + 2, 2 * nk
-    return (np.zeros((sets, 2, npos)), np.zeros((sets, 3, npos, nslot)),
-            np.zeros((sets, npos), dtype=np.int64), np.zeros((sets, npos, n)),
-            np.zeros((6, n)), np.zeros((3, n, n)), np.zeros((2, n), dtype=np.int64),
-            np.zeros((2, nslot), dtype=np.bool_), np.zeros((2, nslot)), np.zeros((nslot, 2)),
-            np.zeros((6, nslot)), np.zeros(4), np.zeros((3, 3)), np.zeros(NINFO),
-            np.zeros(3, dtype=np.int64))
 
 
 @njit(cache=True)

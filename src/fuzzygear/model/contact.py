@@ -23,12 +23,30 @@ import math
 
 from numba import njit
 
-# layout of the geometry vector handed to the kernels
-RB1, RB2, PSI1, PSI2, TA1, TA2, TF1, TF2, A, EPS2, RJ1, RJ2, JA1, JA2, Z1, Z2 = range(16)
-NGEO = 16
-
-NONE, FLANK, TIP1, TIP2 = 0, 1, 2, 3  # contact kinds: none, flank-flank, pinion tip, gear tip
-NINFO = 7  # kind, contact point (2), force direction on the gear (2), roll lengths (2)
+from .layout import (  # noqa: F401  (NGEO, NINFO: for the callers of this module)
+    EPS2,
+    FLANK,
+    JA1,
+    JA2,
+    NGEO,
+    NINFO,
+    NONE,
+    PSI1,
+    PSI2,
+    RB1,
+    RB2,
+    RJ1,
+    RJ2,
+    TA1,
+    TA2,
+    TF1,
+    TF2,
+    TIP1,
+    TIP2,
+    Z1,
+    Z2,
+    A,
+)
 
 
 @njit(cache=True, inline="always")

@@ -40,8 +40,8 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from ..errors import InputError
-from ._deviation import PERFECT, flank_vector
 from ._dynamic_kernel import forces
+from .flank_vector import PERFECT, flank_vector
 from .inertia import disc_inertia, tooth_inertia
 from .statics import SteResult, tooth_window
 from .system import MubocoPR, geometry_vector, law_vector
@@ -124,7 +124,7 @@ class DynamicSystem:
     mass_inv: np.ndarray
     coupling_driver: float
     body: tuple | None = None  # (k driver, k driven), N mm/rad, with body compliance
-    mods: np.ndarray = field(default_factory=lambda: PERFECT)  # ``_deviation.flank_vector``
+    mods: np.ndarray = field(default_factory=lambda: PERFECT)  # ``flank_vector.flank_vector``
 
     @property
     def n_rigid(self):

@@ -6,7 +6,6 @@ Odd powers of signed quantities are read as ``sign(x) |x|^n``.
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 
 
 @dataclass(frozen=True)
@@ -64,7 +63,6 @@ class ContactLaw:
     m3: float = 1.0
 
 
-@njit(cache=True)
 def spower(x, n):
     """``sign(x) |x|^n``."""
     return np.sign(x) * np.abs(x) ** n

@@ -28,10 +28,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ConvergenceError, InputError
-from ._deviation import flank_vector, max_plus_material
-from ._static_kernel import solve_curve, workspace
-from .contact import FLANK, TIP1, TIP2
-from .system import KCON, M1, MubocoPR, geometry_vector, law_vector
+from .aot import static_kernel
+from .flank_vector import flank_vector, max_plus_material
+from .layout import FLANK, KCON, M1, NINFO, TIP1, TIP2
+from .system import MubocoPR, geometry_vector, law_vector
 
 KIND_NAMES = {0: "none", FLANK: "flank", TIP1: "driver tip", TIP2: "driven tip"}
 
@@ -238,6 +238,7 @@ def _solve_sets(models, cycle, xtol, max_iter, cycles) -> _Solution:
     # torque the guess stays where the drive flanks touch, for the unloaded TE of the flanks
     te0 -= (torques != 0.0) * proud
     phi = np.zeros((len(models), 2 * nk + 1))
+    solve_curve = static_kernel()[0]
     parts = []
     for n in range(cycles):
         work = workspace(cycle.size, nk, len(models))
@@ -273,6 +274,20 @@ def _check_converged(iters, cycle, theta1, max_iter, which=""):
             f"{which}quasi-static position {j} (cycle ratio {cycle[j]:.4f}, driver angle "
             f"{theta1[j]:.6f} rad) did not converge in {max_iter} Newton iterations"
         )
+
+
+def workspace(npos, nk, sets=1):
+    """The arrays ``_static_kernel.solve_curve`` fills and works in, for ``npos`` positions and
+    a window of ``nk`` driver teeth, in its argument order from ``curve``: its four outputs with
+    a leading axis of ``sets`` parameter sets (row b is one call's), then the workspace, which
+    calls can share."""
+    n, nslot = 2 * nk + 2, 2 * nk
+    return (np.zeros((sets, 2, npos)), np.zeros((sets, 3, npos, nslot)),
+            np.zeros((sets, npos), dtype=np.int64), np.zeros((sets, npos, n)),
+            np.zeros((6, n)), np.zeros((3, n, n)), np.zeros((2, n), dtype=np.int64),
+            np.zeros((2, nslot), dtype=np.bool_), np.zeros((2, nslot)), np.zeros((nslot, 2)),
+            np.zeros((6, nslot)), np.zeros(4), np.zeros((3, 3)), np.zeros(NINFO),
+            np.zeros(3, dtype=np.int64))
 
 
 def _next_cycle(phi, nk):

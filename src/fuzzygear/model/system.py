@@ -8,8 +8,8 @@ import numpy as np
 from ..errors import InputError
 from ..geometry import GearPair
 from .body import BodyCompliance
-from .contact import NGEO
 from .laws import ContactLaw, ToothLaw
+from .layout import NGEO
 
 
 @dataclass(frozen=True)
@@ -83,7 +83,7 @@ class MubocoPR:
 
 
 def geometry_vector(model: MubocoPR) -> np.ndarray:
-    """Pack the geometry for the numba kernels (layout in ``contact``)."""
+    """Pack the geometry for the compiled kernels (layout in ``layout``)."""
     p = model.mesh_pair
     g1, g2 = p.pinion, p.gear
     rj1, rj2 = model.joint_radii()
@@ -97,12 +97,8 @@ def geometry_vector(model: MubocoPR) -> np.ndarray:
     return geo
 
 
-# law vector handed to the kernels: the static kernel reads the first six entries
-KPHI, NKPHI, T0, PHI0, KCON, M1, CPHI, NCPHI, CCON, M2, M3 = range(11)
-
-
 def law_vector(model: MubocoPR) -> np.ndarray:
-    """Pack the tooth and contact laws for the numba kernels (layout above)."""
+    """Pack the tooth and contact laws for the compiled kernels (layout in ``layout``)."""
     t, c = model.tooth, model.contact
     return np.array([t.k_phi, t.n_kphi, t.T0, t.phi0, c.k_con, c.m1, t.c_phi, t.n_cphi,
                      c.c_con, c.m2, c.m3])

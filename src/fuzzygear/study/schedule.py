@@ -56,9 +56,10 @@ def measure(model, calls: int = 3) -> Estimate:
 
 
 def _compiled_now() -> bool:
-    from ..model._static_kernel import solve_curve
+    from ..model.aot import static_kernel
 
-    return bool(solve_curve.stats.cache_misses)
+    kernel, ahead_of_time = static_kernel()
+    return not ahead_of_time and bool(kernel.stats.cache_misses)
 
 
 def choose_workers(est: Estimate, runs: int, workers=None) -> int:
