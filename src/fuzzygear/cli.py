@@ -167,7 +167,7 @@ def _study(config, out, workers, scheduler, quiet, new, fem_dir, verbose):
         table = _read_fem(fem_dir, cfg.load.torque)
         fem = (table.cycle_ratio, table.ste_um)
     # the folder is checked and locked before any worker starts: a refusal is one line
-    with study_folder(cfg, out, new), drawing.helper(drawing.OUTPUTS) as drawer:
+    with study_folder(cfg, out, new), drawing.helpers(*drawing.OUTPUTS) as drawer:
         t0 = time.perf_counter()
         todo = pending_runs(cfg, None if new else out)
         fe = cfg.solver.kind == "fem"

@@ -11,10 +11,12 @@ import multiprocessing as mp
 import os
 import sys
 from concurrent.futures import ProcessPoolExecutor
-from contextlib import contextmanager
+from contextlib import ExitStack, contextmanager
 
 PLOTS = ("fuzzygear.plots",)
-OUTPUTS = ("fuzzygear.plots", "fuzzygear.study.export")
+# a study's helpers: one for the figures, one for the dataset, so that matplotlib's import
+# (0.9 s here) and xarray's with scipy's netCDF writer (1.0 s) run side by side
+OUTPUTS = (PLOTS, ("fuzzygear.study.export",))
 
 
 @contextmanager
@@ -32,6 +34,15 @@ def helper(modules=PLOTS):
         yield ex
     finally:
         ex.shutdown(wait=True, cancel_futures=True)
+
+
+@contextmanager
+def helpers(*groups):
+    """One ``helper`` a group of modules, all started at once: a tuple of them, or None where
+    ``helper`` gives None."""
+    with ExitStack() as stack:
+        exs = tuple(stack.enter_context(helper(g)) for g in groups)
+        yield None if None in exs else exs
 
 
 def run_all(ex, tasks, n=2):

@@ -80,7 +80,7 @@ def run_study(cfg: StudyConfig, out, executor=None, where="in this process", qui
     replaces the STE model (any picklable callable of the fuzzy parameters' paths); ``fem``
     (cycle_ratio, ste_um) is an FE reference drawn in Fig 5 and set against the fuzzy STE in
     the report. ``locked``: the caller holds ``study_folder(cfg, out)`` already. ``drawer``:
-    a ``drawing.helper(drawing.OUTPUTS)`` that writes the dataset and draws the figures when
+    ``drawing.helpers(*drawing.OUTPUTS)``, which draw the figures and write the dataset when
     the runs' curves are small (``HAND_OVER``); otherwise, and by default, this process writes
     the dataset and processes forked from it draw.
     """
@@ -268,19 +268,21 @@ def _write_outputs(outcome, cfg, out, config_text, quiet, t0, drawer=None):
 
 
 def _drawn(drawer, outcome, cfg, out):
-    """The dataset and the figures by the ``drawer`` (``drawing.helper``): the slowest
-    figure in one process, the rest and the dataset in the other."""
+    """The figures and the dataset by the ``drawer``'s two helpers (``drawing.helpers``): the
+    slowest figure in the first, the other figures in a process it forks, the dataset in the
+    second."""
     from ..drawing import run_all
 
+    figures, writer = drawer
     # computed here, once, they travel with the result (the summary needs them too); each
     # process would otherwise compute them again
     for method in ("hanss", "paper", "paper_unit_free"):
         outcome.result.influence(method)
+    dataset = writer.submit(_dataset, outcome, cfg, out / "study.nc")
     args = _figure_args(outcome, cfg, out)
     keys = ["influence_levels", *(k for k in args if k != "influence_levels")]
-    tasks = [(_draw, args[k]) for k in keys] + [(_dataset, (outcome, cfg, out / "study.nc"))]
-    done = run_all(drawer, tasks)
-    return {**dict(zip(keys, done, strict=False)), "dataset": done[-1]}
+    done = run_all(figures, [(_draw, args[k]) for k in keys])
+    return {**dict(zip(keys, done, strict=True)), "dataset": dataset.result()}
 
 
 def _dataset(outcome, cfg, path):
