@@ -344,19 +344,17 @@ def test_a_chunk_of_runs_in_one_call_equals_each_run_alone():
     assert not SteModel.from_case(type(model.case).model_validate(data)).batched
 
 
-def test_both_netcdf_writers_give_the_same_dataset(tmp_path, monkeypatch):
+def test_the_dataset_is_netcdf4_and_holds_every_run(tmp_path):
     from fuzzygear.study import export
 
     cfg = load_study(small_study(tmp_path))
     small = run_study(cfg, tmp_path / "a", outputs=False)
     a = export.write_dataset(small, cfg, tmp_path / "a.nc")
-    monkeypatch.setattr(export, "SMALL_DATASET", 0)  # as a large study: netCDF-4
-    b = export.write_dataset(small, cfg, tmp_path / "b.nc")
-    with xr.open_dataset(a) as da, xr.open_dataset(b) as db:
-        assert da.attrs["fingerprint"] == db.attrs["fingerprint"]
-        assert np.array_equal(da.ste_um.values, db.ste_um.values, equal_nan=True)
-        assert list(da.parameter.values) == list(db.parameter.values)
-    assert a.read_bytes()[:3] == b"CDF" and b.read_bytes()[1:4] == b"HDF"
+    with xr.open_dataset(a) as da:
+        assert da.attrs["fingerprint"] == cfg.fingerprint()
+        assert np.array_equal(da.ste_um.values, small.result.outputs, equal_nan=True)
+        assert list(da.parameter.values) == list(small.result.names)
+    assert a.read_bytes()[1:4] == b"HDF"
 
 
 def test_ctrl_c_ends_in_one_line_and_the_study_resumes(tmp_path):

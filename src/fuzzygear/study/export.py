@@ -92,24 +92,29 @@ _PER = {"hanss": "Hanss gain factor eta (output units per parameter unit)",
         "paper_unit_free": "paper Eq 7 g_j per interval width (output units)"}
 
 
-SMALL_DATASET = 16e6  # bytes
-
-
 def write_dataset(outcome, cfg, path):
-    """Write the study's dataset as netCDF. A small one goes through scipy's netCDF-3 writer
-    (the HDF5 library's start-up costs more than the write), a large one through netCDF-4,
-    which writes the curves in place where scipy's writer holds a byte-swapped copy of them;
-    ``xarray.open_dataset`` reads both."""
+    """Write the study's dataset as netCDF-4 (read by ``xarray.open_dataset``). Its library
+    writes the curves in place, where scipy's netCDF-3 writer held a byte-swapped copy of them
+    (97 MB more for the 5-parameter study), and it is the faster for a small study too: the
+    reference study's dataset took 0.07 s with the imports it needs, against 0.34 s through
+    scipy's writer, whose scipy.io imports scipy.sparse."""
     ds = study_dataset(outcome, cfg)
     from ..atomic import atomic_path
 
-    engine = "scipy" if ds.nbytes < SMALL_DATASET else "netcdf4"
     with atomic_path(path) as tmp:
-        ds.to_netcdf(tmp, engine=engine)
+        ds.to_netcdf(tmp, engine="netcdf4")
     return path
 
 
 def warm_up():
-    """What xarray loads on its first dataset and its first netCDF write (its backends,
-    scipy's netCDF writer), ahead of a study's outputs (``drawing``)."""
-    xr.Dataset({"x": ("i", np.zeros(1))}).to_netcdf(engine="scipy")
+    """What xarray loads on its first dataset and its first netCDF write (its backends, the
+    netCDF-4 library), ahead of a study's outputs (``drawing``)."""
+    import os
+    import tempfile
+
+    fd, tmp = tempfile.mkstemp(suffix=".nc")
+    os.close(fd)
+    try:
+        xr.Dataset({"x": ("i", np.zeros(1))}).to_netcdf(tmp, engine="netcdf4")
+    finally:
+        os.unlink(tmp)
