@@ -20,7 +20,7 @@ import numpy as np  # noqa: E402
 
 from fuzzygear.config import build_model, load_case  # noqa: E402
 from fuzzygear.model import static_ste, static_ste_batch  # noqa: E402
-from fuzzygear.model.aot import static_kernel  # noqa: E402
+from fuzzygear.model.aot import kernel  # noqa: E402
 
 PAPER = Path(__file__).resolve().parents[1] / "examples" / "paper.toml"
 TARGET = 0.5e-3  # s per curve
@@ -48,7 +48,8 @@ def main():
               for k in np.linspace(0.8e7, 1.5e7, 16) for t in np.linspace(8e4, 1.2e5, 8)]
     batch = best_of(lambda: static_ste_batch(models, 64), repeats=5, inner=2) / len(models)
     alone = best_of(lambda: [static_ste(m, 64) for m in models], repeats=5, inner=2) / len(models)
-    kind = "ahead of time" if static_kernel()[1] else "numba's JIT (FUZZYGEAR_JIT=1 or not built)"
+    kind = ("ahead of time" if kernel("solve_curve")[1]
+            else "numba's JIT (FUZZYGEAR_JIT=1 or not built)")
     print(f"first call (loads or compiles the kernel, {kind}): {first * 1e3:.1f} ms")
     print(f"one STE curve, 64 positions (static_ste): {curve * 1e3:.3f} ms "
           f"({curve / TARGET:.2f} x the 0.5 ms target), {curve / 64 * 1e6:.1f} us a position")

@@ -13,8 +13,8 @@ from fuzzygear.model import aot, statics
 
 from .conftest import ROOT
 
-NOT_BUILT = ("the ahead-of-time kernel is not installed: `pip install -e .` compiles it (again "
-             "after any change to the files of aot.KERNEL_FILES)")
+NOT_BUILT = ("the ahead-of-time kernels are not installed: `pip install -e .` compiles them "
+             "(again after any change to the files of aot.KERNEL_FILES)")
 
 
 def _outputs(model, cycles=1):
@@ -23,8 +23,8 @@ def _outputs(model, cycles=1):
 
 
 @pytest.mark.skipif(os.environ.get("FUZZYGEAR_JIT") == "1", reason="FUZZYGEAR_JIT=1 forces numba")
-def test_the_installed_kernel_is_compiled_ahead_of_time():
-    assert aot.static_kernel()[1], NOT_BUILT
+def test_the_installed_kernels_are_compiled_ahead_of_time():
+    assert all(aot.kernel(name)[1] for name in aot.KERNELS), NOT_BUILT
 
 
 def test_ahead_of_time_and_numba_kernels_agree_bit_for_bit(model_of, monkeypatch):
@@ -33,7 +33,7 @@ def test_ahead_of_time_and_numba_kernels_agree_bit_for_bit(model_of, monkeypatch
     teeth and a joint moved off the root circle."""
     from fuzzygear.model._static_kernel import solve_curve
 
-    ahead, built = aot.static_kernel()
+    ahead, built = aot.kernel("solve_curve")
     if not built:
         pytest.skip(NOT_BUILT)
     base = model_of()
@@ -46,12 +46,46 @@ def test_ahead_of_time_and_numba_kernels_agree_bit_for_bit(model_of, monkeypatch
                                           joint_angle=0.02)), 1)]
     for model, cycles in cases:
         got = _outputs(model, cycles)
-        monkeypatch.setattr(statics, "static_kernel", lambda: (solve_curve, False))
+        monkeypatch.setattr(statics, "kernel", lambda name: (solve_curve, False))
         want = _outputs(model, cycles)
         monkeypatch.undo()
         for g, w in zip(got, want, strict=True):
             assert np.array_equal(g, w)
     assert ahead is not solve_curve
+
+
+def test_ahead_of_time_and_numba_dynamic_forces_agree_bit_for_bit(model_of):
+    """The dynamic model's generalised forces, their Jacobians, the contact forces and the
+    energy, at a loaded state of the paper's pair with flank deviations and damping (the
+    state's velocities turn the damping on), with the driver's rim fixed and as an unknown."""
+    from fuzzygear.model._dynamic_kernel import forces as jitted
+    from fuzzygear.model.dynamics import DynamicSettings, build_system
+
+    ahead, built = aot.kernel("forces")
+    if not built:
+        pytest.skip(NOT_BUILT)
+    model = model_of(geometry__runout=0.01, geometry__tip_relief=0.01)
+    sys_ = build_system(model, DynamicSettings(), 0.0, 1.0)
+    still = statics.static_ste(model, cycle=[0.3])
+    th1 = float(still.theta1[0])
+    n = 2 * sys_.nk + 4  # the teeth, theta2 and two unknowns past them (a rim and a hub)
+    rng = np.random.default_rng(1)
+    q = np.zeros(n)
+    q[0] = still.theta2[0]
+    q[1:n - 2] = rng.normal(0.0, 1e-5, n - 3)
+    v = rng.normal(0.0, 1e-2, n)
+    for i1 in (-1, n - 2):
+        th, om = (q[i1], v[i1]) if i1 >= 0 else (th1, 0.5)
+        got, want = [], []
+        for fn, out in ((ahead, got), (jitted, want)):
+            Q, K, C = np.zeros(n), np.zeros((n, n)), np.zeros((n, n))
+            F, kinds, dl = (np.zeros(2 * sys_.nk) for _ in range(3))
+            pe = fn(q, v, th, om, sys_.geo, sys_.law, sys_.kmin, sys_.nk, True, Q, K, C, F,
+                    kinds, dl, sys_.mods, i1)
+            out.extend([pe, Q, K, C, F, kinds, dl])
+        assert got[4].max() > 0.0  # loaded: the comparison covers the contact forces
+        for g, w in zip(got, want, strict=True):
+            assert np.array_equal(g, w)
 
 
 def test_an_edited_kernel_source_is_not_the_installed_module(tmp_path):
@@ -70,7 +104,7 @@ def test_an_edited_kernel_source_is_not_the_installed_module(tmp_path):
 def test_an_ste_curve_needs_no_numba():
     """A fresh interpreter builds the paper's model and solves its curve without importing
     numba (0.35 s) or scipy (which numba's first call imports, 0.3 s)."""
-    if not aot.static_kernel()[1]:
+    if not aot.kernel("solve_curve")[1]:
         pytest.skip(NOT_BUILT)
     code = ("import sys\nfrom fuzzygear.config import load_case, solve_ste\n"
             "solve_ste(load_case('examples/paper.toml'), None)\n"

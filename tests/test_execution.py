@@ -4,10 +4,10 @@ import sys
 
 
 def _kernel_state():
-    from fuzzygear.model.aot import static_kernel
+    from fuzzygear.model.aot import kernel
 
     # numba.np.arraymath: imported by numba's first compiled call
-    return static_kernel()[1], "numba" in sys.modules, "numba.np.arraymath" in sys.modules
+    return kernel("solve_curve")[1], "numba" in sys.modules, "numba.np.arraymath" in sys.modules
 
 
 def test_pool_workers_start_with_the_kernel_loaded():

@@ -40,7 +40,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from ..errors import InputError
-from ._dynamic_kernel import forces
+from .aot import kernel
 from .flank_vector import PERFECT, flank_vector
 from .inertia import disc_inertia, tooth_inertia
 from .statics import SteResult, tooth_window
@@ -370,9 +370,10 @@ def generalised(sys_, drv, y, t, want_jac, Q, K, C, F, kinds, dl):
     n, nk = sys_.n, sys_.nk
     q, v = y[:n], y[n:]
     th1h, om1h = float(drv.theta(t)), float(drv.omega(t))
+    forces = kernel("forces")[0]
     if not sys_.body:
         pe = forces(q, v, th1h, om1h, sys_.geo, sys_.law, sys_.kmin, nk, want_jac, Q, K, C, F,
-                    kinds, dl, sys_.mods)
+                    kinds, dl, sys_.mods, -1)
         Q[1:1 + nk] -= sys_.coupling_driver * float(drv.alpha(t))
         return pe
     i1, ih = n - 2, n - 1

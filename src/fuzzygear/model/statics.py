@@ -28,7 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ConvergenceError, InputError
-from .aot import static_kernel
+from .aot import kernel
 from .flank_vector import flank_vector, max_plus_material
 from .layout import FLANK, KCON, M1, NINFO, TIP1, TIP2
 from .system import MubocoPR, geometry_vector, law_vector
@@ -238,7 +238,7 @@ def _solve_sets(models, cycle, xtol, max_iter, cycles) -> _Solution:
     # torque the guess stays where the drive flanks touch, for the unloaded TE of the flanks
     te0 -= (torques != 0.0) * proud
     phi = np.zeros((len(models), 2 * nk + 1))
-    solve_curve = static_kernel()[0]
+    solve_curve = kernel("solve_curve")[0]
     parts = []
     for n in range(cycles):
         work = workspace(cycle.size, nk, len(models))

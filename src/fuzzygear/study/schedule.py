@@ -56,10 +56,10 @@ def measure(model, calls: int = 3) -> Estimate:
 
 
 def _compiled_now() -> bool:
-    from ..model.aot import static_kernel
+    from ..model.aot import kernel
 
-    kernel, ahead_of_time = static_kernel()
-    return not ahead_of_time and bool(kernel.stats.cache_misses)
+    solve_curve, ahead_of_time = kernel("solve_curve")
+    return not ahead_of_time and bool(solve_curve.stats.cache_misses)
 
 
 def choose_workers(est: Estimate, runs: int, workers=None) -> int:

@@ -7,9 +7,9 @@ imports and registers numba's implementations (and scipy.linalg), 0.4 s here, ag
 load a cached kernel; done once in the server, no worker pays it before its first result.
 """
 
-from ..model.aot import static_kernel
+from ..model.aot import kernel
 
-if not static_kernel()[1]:
+if not kernel("solve_curve")[1]:
     from numba import njit
 
     @njit(cache=True)
