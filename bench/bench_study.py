@@ -1,10 +1,10 @@
 """Benchmark: fuzzy studies end to end through the CLI (fresh output folders).
 
-1. The reference study (examples/paper.toml: 6 levels x 7^2 grid), including figures and report.
-   Target: under 10 s on this 2-core machine.
+1. The reference study (examples/paper.toml: 6 levels x 7^2 grid), including figures and report,
+   against issue 11's target of 1.5 s.
 2. A 4-parameter study (k_phi, k_con, joint radius offset, backlash; 6 x 7^4 = 14,406 runs) with
-   its wall time and peak memory (main process and largest worker), against the reference
-   study's peak memory: the ratio shows memory does not grow with the run count.
+   its wall time and peak memory (main process and largest child), each against the reference
+   study's same process: the ratios show memory does not grow with the run count.
 
 3. With --five, a 5-parameter study (the four and load.torque: 99,385 runs), the same figures.
 
@@ -50,28 +50,29 @@ def run(cfg, out):
 def main():
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
-        wall, mem, _, out = run(PAPER, tmp / "paper")
+        wall, mem, child, out = run(PAPER, tmp / "paper")
         print(f"reference study (6 x 7^2 grid, 241 distinct runs), end to end: {wall:.2f} s "
-              f"(target 10 s: {wall / 10:.2f} of it); peak memory of the main process "
-              f"{mem:.0f} MiB")
+              f"({wall / 1.5:.2f} x the 1.5 s target); peak memory of the main process "
+              f"{mem:.0f} MiB, of the largest child {child:.0f} MiB")
         if "--skip-large" in sys.argv:
             return
-        large(tmp / "four", EXTRA, "4-parameter study (6 x 7^4 grid", 5.0, mem)
+        large(tmp / "four", EXTRA, "4-parameter study (6 x 7^4 grid", 5.0, (mem, child))
         if "--five" in sys.argv:
-            large(tmp / "five", EXTRA + FIFTH, "5-parameter study (6 x 7^5 grid", 40.0, mem)
+            large(tmp / "five", EXTRA + FIFTH, "5-parameter study (6 x 7^5 grid", 40.0,
+                  (mem, child))
 
 
-def large(folder, extra, title, target, ref_mem):
+def large(folder, extra, title, target, ref):
     """Run a larger study into ``folder`` and print its wall time and peak memory against the
-    reference study's."""
+    reference study's ``ref`` (main process, largest child), like against like."""
     cfg = folder.with_suffix(".toml")
     cfg.write_text(PAPER.read_text() + extra)
     wall, mem, child, out = run(cfg, folder)
     n = int(out.split(" distinct")[0].split()[-1])
     print(f"{title}, {n} distinct runs): {wall:.1f} s ({wall / target:.2f} x the {target:g} s "
           f"target), {n / wall:.0f} runs/s; peak memory main {mem:.0f} MiB "
-          f"({mem / ref_mem:.2f} x the reference study's), largest child {child:.0f} MiB "
-          f"({child / ref_mem:.2f} x)")
+          f"({mem / ref[0]:.2f} x the reference study's main), largest child {child:.0f} MiB "
+          f"({child / ref[1]:.2f} x its largest child)")
 
 
 if __name__ == "__main__":
