@@ -56,7 +56,7 @@ def kernel(name: str):
     if os.environ.get("FUZZYGEAR_JIT") != "1":
         try:
             mod = importlib.import_module(f"{__package__}.{module_name()}")
-        except ImportError:
+        except Exception:  # noqa: BLE001 - not built, or unloadable here: numba compiles it
             pass
         else:
             return getattr(mod, name), True
