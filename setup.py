@@ -1,6 +1,6 @@
-"""The package's build: pyproject.toml has its metadata; this adds the quasi-static kernel
-compiled ahead of time (``fuzzygear/model/aot.py``), so that no run compiles it. Where the
-compilation fails, the package installs without it and numba compiles the kernel on first use.
+"""The package's build: pyproject.toml has its metadata; this adds the model's kernels
+compiled ahead of time (``fuzzygear/model/aot.py``), so that no run compiles them. Where the
+compilation fails, the package installs without them and numba compiles each on first use.
 """
 
 import importlib.util
@@ -21,8 +21,8 @@ class BuildKernel(build_ext):
         try:
             aot.build(MODEL, Path(self.get_ext_fullpath(ext.name)).resolve())
         except Exception as exc:  # any failure: the JIT remains, slower to start
-            warnings.warn(f"the quasi-static kernel was not compiled ahead of time ({exc}); "
-                          "numba compiles it on first use", stacklevel=1)
+            warnings.warn(f"the kernels were not compiled ahead of time ({exc}); numba "
+                          "compiles them on first use", stacklevel=1)
 
 
 setup(ext_modules=[Extension(f"fuzzygear.model.{aot.module_name(MODEL)}", sources=[])],

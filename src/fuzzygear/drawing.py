@@ -15,7 +15,7 @@ from contextlib import ExitStack, contextmanager
 
 PLOTS = ("fuzzygear.plots",)
 # a study's helpers: one for the figures, one for the dataset, so that matplotlib's import
-# (0.9 s here) and xarray's with scipy's netCDF writer (1.0 s) run side by side
+# (0.9 s here) and xarray's with the netCDF-4 library's (0.6 s) run side by side
 OUTPUTS = (PLOTS, ("fuzzygear.study.export",))
 
 
