@@ -1,5 +1,6 @@
 """The quasi-static kernel compiled ahead of time (``fuzzygear.model.aot``)."""
 
+import ast
 import os
 import shutil
 import subprocess
@@ -114,3 +115,20 @@ def test_an_ste_curve_needs_no_numba():
                        env=env)
     assert p.returncode == 0, p.stderr
     assert p.stdout.strip() == "[]"
+
+
+def test_fuzzygear_jit_forces_numba_with_the_same_numbers(model_of):
+    """``FUZZYGEAR_JIT=1``: a fresh interpreter takes numba's kernel (and so imports numba)
+    and gives the paper's curve bit for bit as this one's kernel does."""
+    code = ("import sys\nfrom fuzzygear.config import load_case, solve_ste\n"
+            "from fuzzygear.model.aot import kernel\n"
+            "r = solve_ste(load_case('examples/paper.toml'), None)\n"
+            "print(kernel('solve_curve')[1], 'numba' in sys.modules)\n"
+            "print(r.ste_um.tolist())")
+    p = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True,
+                       env={**os.environ, "FUZZYGEAR_JIT": "1"})
+    assert p.returncode == 0, p.stderr
+    flags, values = p.stdout.strip().splitlines()
+    assert flags == "False True"
+    assert ast.literal_eval(values) == statics.static_ste(model_of()).ste_um.tolist()
+
