@@ -1,4 +1,4 @@
-"""The quasi-static kernel compiled ahead of time (``fuzzygear.model.aot``)."""
+"""The model's kernels compiled ahead of time (``fuzzygear.model.aot``)."""
 
 import ast
 import os
