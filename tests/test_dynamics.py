@@ -134,6 +134,24 @@ def test_sweep_peaks_at_the_mesh_natural_frequency(paper_case):
     assert np.array_equal(one.dte_rms, res.dte_rms[[4, 0]])
 
 
+def test_the_sweeps_integrator_agrees_with_radau_at_a_tight_tolerance(paper_case):
+    """The sweep integrates with LSODA at 1e-5 (``sweep.SWEEP_METHOD``, twice as fast as Radau
+    at the 1e-3 it used before): its DTE, RMS and force factor are Radau's at 1e-6 to 0.1 %."""
+    from fuzzygear.model import sweep as sw
+
+    model = build_model(paper_case)
+    st = static_ste(model, 64)
+    start = (st.state[0], int(st.teeth[0]), st.teeth.size, float(st.te[0]))
+    om, settle, read = 250.0, 8, 1
+    lsoda = speed_sweep(model, [om], DynamicSettings(), settle, read, 16, max_settle=settle)
+    tight = replace(DynamicSettings(), rtol=1e-6, method="Radau")
+    radau = sw._one_speed(om, model, tight, settle, read, 16, start, settle)
+    for got, want in zip((lsoda.dte_pp, lsoda.dte_rms, lsoda.force_factor), radau[:3],
+                         strict=True):
+        assert got[0] == pytest.approx(want, rel=1e-3)
+    assert lsoda.dte_pp[0] > 0.5  # a real dynamic response, not a static one
+
+
 def test_segmented_settling_matches_one_window(paper_case):
     """The sweep settles on a sliding tooth window; the same run on one window over all its
     cycles (every tooth an unknown throughout) gives the same DTE and force factor."""

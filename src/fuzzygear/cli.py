@@ -358,7 +358,8 @@ def sweep(
     workers: Annotated[int | None, typer.Option("--workers", help="speeds run at once "
                                                 "(default: all cores)")] = None,
     quiet: Annotated[bool, typer.Option("--quiet", help="plain progress lines, no bar")] = False,
-    rtol: Annotated[float, typer.Option("--rtol", help="integrator relative tolerance")] = 1e-3,
+    rtol: Annotated[float | None, typer.Option(
+        "--rtol", help="integrator relative tolerance (default: 1e-5, with LSODA)")] = None,
 ):
     """Dynamic transmission error and mesh-force factor against pinion speed."""
     _guard(_sweep, config, speeds, out, settle, read, workers, quiet, rtol, max_settle)
@@ -383,7 +384,7 @@ def _sweep(config, speeds, out, settle, read, workers, quiet, rtol, max_settle):
         raise InputError("--settle", "settle and read must be at least 1 cycle")
     if max_settle is not None and max_settle < settle:
         raise InputError("--max-settle", f"must be at least --settle ({settle}), got {max_settle}")
-    if not 0 < rtol < 1:
+    if rtol is not None and not 0 < rtol < 1:
         raise InputError("--rtol", f"must lie in (0, 1), got {rtol:g}")
     case = load_case(config)
     model = build_model(case)

@@ -30,7 +30,8 @@ the driver's total rotation, with half a base pitch to spare on both sides; wide
 change the result (tests).
 
 Integration: scipy's Radau IIA (implicit, L-stable, order 5, error control) with the Jacobian
-[[0, I], [-M^-1 K, -M^-1 C]] from the kernel. It steps through contact onset and loss with step
+[[0, I], [-M^-1 K, -M^-1 C]] from the kernel; the speed sweep uses LSODA with the same Jacobian
+(``sweep.SWEEP_METHOD``). It steps through contact onset and loss with step
 control; with all damping zero the energy is conserved to the tolerance (tests).
 """
 
@@ -95,7 +96,8 @@ class DynamicSettings:
     mesh cycles read; bore_radius : inner radius of the driven gear's body (0: solid), mm;
     extra_inertia : (driver, driven) added inertia, t mm^2; density, t/mm^3; rtol, atol :
     integrator tolerances (atol in rad); initial_speed : speed before the ramp, rad/s;
-    max_step : s (0: unbounded).
+    max_step : s (0: unbounded); method : scipy's integrator, "Radau" or "LSODA" (the speed
+    sweep's, ``sweep.SWEEP_METHOD``).
     """
 
     speed: float = 0.1
@@ -110,6 +112,7 @@ class DynamicSettings:
     atol: float = 1e-11
     initial_speed: float = 0.0
     max_step: float = 0.0
+    method: str = "Radau"
 
 
 @dataclass(frozen=True)
@@ -290,7 +293,7 @@ def integrate(model: MubocoPR, settings: DynamicSettings, t_end, theta0, y0=None
             y0[n - 2], y0[n - 1] = float(drv.theta(0.0)), y0[0]
             y0[2 * n - 2], y0[2 * n - 1] = s.initial_speed, y0[n]
     w_max = _highest_frequency(jac(0.0, y0), n, model)
-    sol = solve_ivp(rhs, (0.0, t_end), y0, method="Radau", jac=jac, rtol=s.rtol,
+    sol = solve_ivp(rhs, (0.0, t_end), y0, method=s.method, jac=jac, rtol=s.rtol,
                     atol=np.r_[np.full(n, s.atol), np.full(n, s.atol * w_max)],
                     dense_output=True, max_step=s.max_step if s.max_step > 0 else np.inf,
                     first_step=first_step)

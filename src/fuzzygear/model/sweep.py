@@ -88,12 +88,18 @@ def mesh_properties(model: MubocoPR, settings: DynamicSettings, positions=64):
     return k_mesh, sys_.mass[0, 0] / p.gear.base_radius**2, st
 
 
-SWEEP_RTOL = 1e-3
+# LSODA (with the kernel's Jacobian) at 1e-5 against Radau at 1e-3, the sweep's integrator
+# before, whose steps were mostly scipy's Python around the model: 50:400:8 one speed after the
+# other took 28.3 s against 56.5 s, every DTE, RMS and force factor within 0.023 % of Radau's,
+# the same settling. At 250 rad/s it is 0.04 % off Radau at 1e-6; LSODA at 1e-4 (26.5 s) was
+# 0.15 % off, at 1e-3 (22.5 s) 0.25 % at 50 rad/s.
+SWEEP_METHOD = "LSODA"
+SWEEP_RTOL = 1e-5
 
 
 def speed_sweep(model: MubocoPR, speeds, settings: DynamicSettings | None = None,
                 settle=30, read=4, positions=32, progress=None, executor=None,
-                rtol=SWEEP_RTOL, max_settle=None) -> SweepResult:
+                rtol=None, max_settle=None) -> SweepResult:
     """DTE and dynamic mesh-force factor at each pinion speed (rad/s).
 
     Each speed settles at least ``settle`` mesh cycles, and more, ``SEGMENT`` at a time, until
@@ -101,12 +107,12 @@ def speed_sweep(model: MubocoPR, speeds, settings: DynamicSettings | None = None
     ``max_settle`` cycles in all (default: 4 x ``settle``; equal to ``settle``: exactly that).
 
     ``executor`` (a ``concurrent.futures`` executor) runs the speeds at once; ``progress(done,
-    total)`` is called as each speed finishes. ``rtol`` replaces the settings' relative
-    tolerance: the integrator's steps follow it (11,453 steps at 1e-6, 4098 at 1e-3 for 34
-    mesh cycles at 400 rad/s on the reference case), while the DTE, its RMS and the force
-    factor agree to 0.02 % at 50 and 400 rad/s; the absolute tolerances stay the settings'.
+    total)`` is called as each speed finishes. The speeds are integrated with
+    ``SWEEP_METHOD`` at ``rtol`` (default ``SWEEP_RTOL``) in place of the settings' method and
+    relative tolerance (the absolute tolerances stay the settings').
     """
-    settings = replace(settings or DynamicSettings(), rtol=rtol)
+    rtol = SWEEP_RTOL if rtol is None else rtol
+    settings = replace(settings or DynamicSettings(), rtol=rtol, method=SWEEP_METHOD)
     speeds = np.asarray(speeds, float)
     if np.any(speeds <= 0):
         raise ValueError("speeds must be positive")
