@@ -15,10 +15,10 @@ import fuzzygear
 # a worker's start-up when this process compiled the kernels and so never timed their loading
 COLD_WORKER_START_S = 1.5
 # opening the run log, the transformation, study.nc, figures and report (measured here on
-# studies of 241 and 13,921 runs of 64 positions: 2.7 s and 4.3 s): a fixed part (imports,
-# drawing) and one per curve point
-OUTPUTS_S = 2.7
-OUTPUTS_PER_POINT_S = 1.8e-6
+# studies of 241, 13,921 and 99,385 runs of 64 positions: 1.8, 2.7 and 8.4 s): a fixed part
+# (the helpers' imports, drawing) and one per curve point
+OUTPUTS_S = 1.8
+OUTPUTS_PER_POINT_S = 1.0e-6
 
 
 @dataclass(frozen=True)
