@@ -1,5 +1,6 @@
 """The MUBOCO-PR system: a gear pair, its pseudo-rigid teeth and their laws (mm, N, s, rad)."""
 
+import math
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -48,10 +49,10 @@ class MubocoPR:
         t, c = self.tooth, self.contact
         for name, v in (("model.tooth.k_phi", t.k_phi), ("model.contact.k_con", c.k_con),
                         ("model.tooth.n_kphi", t.n_kphi), ("model.contact.m1", c.m1)):
-            if not np.isfinite(v) or v <= 0:
+            if not math.isfinite(v) or v <= 0:
                 raise InputError(name, f"must be positive, got {v}")
         for name, v in (("model.tooth.c_phi", t.c_phi), ("model.contact.c_con", c.c_con)):
-            if not np.isfinite(v) or v < 0:
+            if not math.isfinite(v) or v < 0:
                 raise InputError(name, f"must be >= 0, got {v}")
         if self.driver not in ("pinion", "gear"):
             raise InputError("load.driver", f"must be 'pinion' or 'gear', got {self.driver!r}")
