@@ -73,7 +73,8 @@ def study_executor(workers=None, scheduler=None, preload=MODEL):
 
 def start_pool(preload=MODEL):
     """Start the local pool's fork server now, before ``study_executor`` needs it (it uses the
-    same server), so that its imports and numba's set-up run while this process goes on."""
+    same server), so that its imports (and numba's set-up, where the kernels are numba's) run
+    while this process goes on."""
     from multiprocessing import forkserver
 
     _fork_server(preload)
@@ -81,9 +82,9 @@ def start_pool(preload=MODEL):
 
 
 def _fork_server(preload):
-    # forkserver: workers fork from a clean server that has already imported the model and set
-    # up numba (warm_worker: once, not once per worker), so they start fast and never inherit
-    # this process's threads
+    # forkserver: workers fork from a clean server that has already imported the model and
+    # loaded its kernel (warm_worker: once, not once per worker), so they start fast and never
+    # inherit this process's threads
     # one BLAS thread per worker: with n workers on n cores, OpenBLAS's own threads (the
     # integrator's LU solves) spin against each other and a dynamic run took 6x as long
     for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):

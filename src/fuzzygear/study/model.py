@@ -104,7 +104,7 @@ class SteModel:
         """One output row for each row of the value arrays ``values`` ({path: (k,)})."""
         names = list(values)
         rows = np.column_stack([np.asarray(values[n], float).ravel() for n in names])
-        if self.case.solver.kind != "static" or _analytic(self.case):
+        if not self.batched:
             return np.array([self(**dict(zip(names, map(float, r), strict=True)))
                              for r in rows])
         law = [i for i, n in enumerate(names) if n in _LAW]

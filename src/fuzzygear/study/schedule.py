@@ -2,8 +2,9 @@
 compiled kernels' loading) before its first result, so a study whose runs take less than that
 runs faster in this process.
 
-The first evaluation here also compiles the kernels if the numba cache is cold, once: the pool's
-workers then load them from the cache instead of each compiling them.
+Where the kernels were not compiled ahead of time (``model.aot``), the first evaluation here
+also compiles them if the numba cache is cold, once: the pool's workers then load them from the
+cache instead of each compiling them.
 """
 
 import os
@@ -88,8 +89,8 @@ def needs_timing(model, runs: int, kind: str, workers=None) -> bool:
 
 def workers_for(model, runs: int, kind: str, workers=None) -> int:
     """How many local workers ``runs`` evaluations of ``model`` get, with the pool's fork
-    server started at once where there will be a pool, so that its imports and numba's set-up
-    (one to two seconds here) overlap this process's work. Where the choice needs no timed run
+    server started at once where there will be a pool, so that its imports (and numba's set-up,
+    where the kernels are numba's) overlap this process's work. Where the choice needs no timed run
     (``needs_timing``) none is made: it would load the kernels in this process, which then
     runs none; otherwise ``measure`` times one (compiling the kernels once if the cache is
     cold) and ``choose_workers`` decides."""
