@@ -191,3 +191,27 @@ def test_a_batch_refuses_other_pairs_and_names_the_model_that_failed(model_of):
         static_ste_batch([model_of(), model_of({"geometry.backlash": 0.0})], 8)
     with pytest.raises(ConvergenceError, match="model 0 of the batch: quasi-static position 0"):
         static_ste_batch([model_of(), model_of()], 8, max_iter=1)
+
+
+def test_the_kernels_lu_solves_pivoted_systems_and_reuses_its_factors():
+    """One factorisation, several right-hand sides (the Newton step and its line search's
+    trials), against numpy's solve; a matrix that needs row exchanges; a singular one refused.
+    Only the leading m x m block is used."""
+    from fuzzygear.model._static_kernel import _factor, _substitute
+
+    rng = np.random.default_rng(3)
+    n, m = 9, 6
+    A = np.zeros((n, n))
+    A[:m, :m] = rng.normal(size=(m, m))
+    A[0, 0] = 0.0  # the first pivot must come from another row
+    W, piv, out = np.zeros((n, n)), np.zeros(n, dtype=np.int64), np.zeros(n)
+    assert _factor(A, W, piv, m)
+    assert piv[0] != 0
+    for _ in range(3):
+        b = np.zeros(n)
+        b[:m] = rng.normal(size=m)
+        _substitute(W, piv, b, out, m)
+        np.testing.assert_allclose(out[:m], np.linalg.solve(A[:m, :m], b[:m]), rtol=1e-12,
+                                   atol=1e-12)
+    A[:m, 2] = 0.0
+    assert not _factor(A, W, piv, m)

@@ -10,7 +10,7 @@ from numba import njit
 from .layout import DS1, E1, E2, EPS2, NHEAD, NS, PH1, PH2, S01, Z1, Z2
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", _nrt=False)
 def _profile(mods, gear, s):
     n = int(mods[NS])
     s0, ds = mods[S01 + 2 * gear], mods[DS1 + 2 * gear]
@@ -24,7 +24,7 @@ def _profile(mods, gear, s):
     return mods[base + i] + (u - i) * (mods[base + i + 1] - mods[base + i])
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def plus_material(mods, geo, slot, kmin, ncyc, th1, th2, info):
     """Plus material (mm) of both flanks at a slot's contact: the profiles at the contact's
     roll lengths (``info[5]``, ``info[6]``), the teeth's pitch positions (drive flank +, back

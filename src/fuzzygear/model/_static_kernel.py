@@ -15,7 +15,14 @@ general detection's window, 14 unknowns, about 3 Newton iterations a position):
   one rotation by theta2;
 * three small arrays were allocated per slot evaluation and five per assembly; the solve of
   the dense 14 x 14 system went through LAPACK's wrapper: only the unknowns of the slots in
-  play are solved for (the others sit at their free angle, which is their exact solution).
+  play are solved for (the others sit at their free angle, which is their exact solution);
+* (perf, on a study's batch) numba's reference counting of the array arguments, at every call
+  of a function of the kernel, took 16 % of its time, pow with the linear laws' exponent 1
+  (computed whichever way the test for it went) 7 %, and the line search factored the
+  Newton step's matrix a second time: ``_curve`` and its functions run without reference
+  counting (they allocate nothing), the linear laws skip pow, and one LU factorisation
+  serves the step and its line search, which made a curve 1.3x faster with every output the
+  same bit for bit.
 """
 
 import math
@@ -36,13 +43,14 @@ from .contact import (
 from .layout import KCON, KPHI, M1, NKPHI, ON, PHI0, T0
 
 
-@njit(cache=True)
-def _solve(A, b, out, W):
-    """out = A^-1 b by Gaussian elimination with partial pivoting (W: scratch of A's shape).
-    Returns False if A is singular."""
-    m = b.shape[0]
+@njit(cache=True, _nrt=False)
+def _factor(A, W, piv, m):
+    """LU factors of A's leading m x m block into W by Gaussian elimination with partial
+    pivoting, the row exchanges into ``piv``. Returns False if A is singular.
+
+    Factored once, A serves the Newton step and every trial of its line search (``_substitute``:
+    the same operations, in the same order, on each right-hand side as elimination alongside)."""
     for i in range(m):
-        out[i] = b[i]
         for j in range(m):
             W[i, j] = A[i, j]
     for k in range(m):
@@ -53,22 +61,38 @@ def _solve(A, b, out, W):
                 big, p = abs(W[i, k]), i
         if big == 0.0:
             return False
+        piv[k] = p
         if p != k:
             for j in range(m):
                 W[k, j], W[p, j] = W[p, j], W[k, j]
-            out[k], out[p] = out[p], out[k]
         for i in range(k + 1, m):
             f = W[i, k] / W[k, k]
+            W[i, k] = f  # the multiplier, below the diagonal (later exchanges carry it along)
             if f != 0.0:
                 for j in range(k + 1, m):
                     W[i, j] -= f * W[k, j]
+    return True
+
+
+@njit(cache=True, _nrt=False)
+def _substitute(W, piv, b, out, m):
+    """out = A^-1 b from ``_factor``'s W and piv."""
+    for i in range(m):
+        out[i] = b[i]
+    for k in range(m):
+        p = piv[k]
+        if p != k:
+            out[k], out[p] = out[p], out[k]
+    for k in range(m):
+        for i in range(k + 1, m):
+            f = W[i, k]
+            if f != 0.0:
                 out[i] -= f * out[k]
     for k in range(m - 1, -1, -1):
-        s = out[k]
+        t = out[k]
         for j in range(k + 1, m):
-            s -= W[k, j] * out[j]
-        out[k] = s / W[k, k]
-    return True
+            t -= W[k, j] * out[j]
+        out[k] = t / W[k, k]
 
 
 # rows of the per-position table ``pos``: driver teeth's centre-line angles and joint directions
@@ -76,21 +100,21 @@ def _solve(A, b, out, W):
 G1, U1C, U1S, G2R, U2C, U2S = range(6)
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _driven_joints(geo, kmin, nk, pos):
     for s in range(2 * nk):
         g = slot_angles(geo, s, 0.0, kmin)[1]
         pos[G2R, s], pos[U2C, s], pos[U2S, s] = g, math.cos(g + geo[JA2]), math.sin(g + geo[JA2])
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _driver_joints(geo, th1, kmin, nk, pos):
     for i in range(nk):
         g = slot_angles(geo, 2 * i, th1, kmin)[0]
         pos[G1, i], pos[U1C, i], pos[U1S, i] = g, math.cos(g + geo[JA1]), math.sin(g + geo[JA1])
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _slot(geo, s, x, nk, pos, ct, st, grad, hess, info, idx, mods, kmin, ncyc, th1):
     """Penetration of slot s (see ``contact.slot_contact``) from the position's table ``pos``
     and theta2's cosine and sine, with the flanks' plus material (``mods``) at the contact
@@ -119,6 +143,19 @@ def _slot(geo, s, x, nk, pos, ct, st, grad, hess, info, idx, mods, kmin, ncyc, t
 def solve_curve(theta1s, cycles, win, geo, law, torque, kmin, nk, te_guess, xtol, maxit,
                 phi_init, mods, ncyc, curve, slots, iters, Xo, vecs, mats, ints, flags, sl, pts,
                 pos, grad, hess, info, idx):
+    """``_curve``, for callers from Python (and ``aot``'s export, compiled with numba's
+    reference counting): ``_curve`` and every function it calls run without it, as they
+    allocate nothing; the counting of its array arguments, at each call of those functions,
+    was a sixth of the kernel's time."""
+    _curve(theta1s, cycles, win, geo, law, torque, kmin, nk, te_guess, xtol, maxit, phi_init,
+           mods, ncyc, curve, slots, iters, Xo, vecs, mats, ints, flags, sl, pts, pos, grad,
+           hess, info, idx)
+
+
+@njit(cache=True, _nrt=False)
+def _curve(theta1s, cycles, win, geo, law, torque, kmin, nk, te_guess, xtol, maxit, phi_init,
+           mods, ncyc, curve, slots, iters, Xo, vecs, mats, ints, flags, sl, pts, pos, grad,
+           hess, info, idx):
     """Quasi-static equilibrium at each pinion angle in ``theta1s`` (cycle ratios ``cycles``),
     with continuation.
 
@@ -146,8 +183,9 @@ def solve_curve(theta1s, cycles, win, geo, law, torque, kmin, nk, te_guess, xtol
     te, th2 = curve[0], curve[1]
     Fo, Do, Ko = slots[0], slots[1], slots[2]
     x, xt, r, dx, db, dbar = vecs[0], vecs[1], vecs[2], vecs[3], vecs[4], vecs[5]
-    J, J0, W = mats[0], mats[1], mats[2]
-    loc, glo = ints[0], ints[1]  # index in the reduced system (or -1), and back
+    J, W = mats[0], mats[1]
+    # index in the reduced system (or -1), and back; the LU factors' row exchanges
+    loc, glo, piv = ints[0], ints[1], ints[2]
     near, cand = flags[0], flags[1]
     dl, kinds = sl[0], sl[1]  # slot penetrations at the last solved state, and contact kinds
     for i in range(n):
@@ -195,11 +233,12 @@ def solve_curve(theta1s, cycles, win, geo, law, torque, kmin, nk, te_guess, xtol
                 it += 1
                 for a in range(m):
                     db[a] = -r[a]
-                if not _solve(J, db[:m], dx[:m], W):
+                if not _factor(J, W, piv, m):
                     # singular where the last step left no pair touching (a stiff contact's
                     # step can land on the separation itself): close the gap again
                     lost = active == 0 and torque != 0.0
                     break
+                _substitute(W, piv, db, dx, m)
                 step = 0.0
                 r0 = 0.0
                 nrm = 0.0
@@ -222,9 +261,6 @@ def solve_curve(theta1s, cycles, win, geo, law, torque, kmin, nk, te_guess, xtol
                 # The trial point is assembled with its Jacobian: accepted, it is the next
                 # iterate's.
                 nrm = math.sqrt(nrm)
-                for a in range(m):
-                    for b in range(m):
-                        J0[a, b] = J[a, b]
                 lam = 1.0
                 for i in range(n):
                     xt[i] = x[i]
@@ -236,7 +272,7 @@ def solve_curve(theta1s, cycles, win, geo, law, torque, kmin, nk, te_guess, xtol
                                        ncyc, th1)
                     for a in range(m):
                         db[a] = -r[a]
-                    _solve(J0, db[:m], dbar[:m], W)
+                    _substitute(W, piv, db, dbar, m)  # with J at x, not at the trial point
                     nbar = 0.0
                     for a in range(m):
                         nbar += dbar[a] * dbar[a]
@@ -268,7 +304,9 @@ def solve_curve(theta1s, cycles, win, geo, law, torque, kmin, nk, te_guess, xtol
         for s in range(nslot):
             Do[p, s] = dl[s]
             Ko[p, s] = kinds[s] + (10 if s % 2 == 1 else 0)
-            Fo[p, s] = kc * dl[s] ** m1 if (kinds[s] != NONE and dl[s] >= 0.0) else 0.0
+            Fo[p, s] = 0.0
+            if kinds[s] != NONE and dl[s] >= 0.0:
+                Fo[p, s] = kc * dl[s] if m1 == 1.0 else kc * dl[s] ** m1
         te[p] = rb1 * th1 + rb2 * x[0]
         th2[p] = x[0]
         for i in range(n):
@@ -277,7 +315,7 @@ def solve_curve(theta1s, cycles, win, geo, law, torque, kmin, nk, te_guess, xtol
         iters[p] = it if ok else -max(it, 1)
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _reduce(cand, nk, loc, glo, idx):
     """Unknowns of the reduced system: theta2 and the teeth of the slots in ``cand``; ``loc``
     maps x's indices to the reduced ones (-1: not in it), ``glo`` back. Returns their number."""
@@ -299,7 +337,7 @@ def _reduce(cand, nk, loc, glo, idx):
     return m
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _assemble(x, geo, law, torque, nk, cand, loc, glo, m, free, pos, r, J, dl, kinds, pts, grad,
               hess, info, idx, mods, kmin, ncyc, th1):
     """Residual r = dPi/dx (N mm) and Jacobian over the reduced unknowns (``loc``, ``glo``) and
@@ -322,8 +360,12 @@ def _assemble(x, geo, law, torque, nk, cand, loc, glo, m, free, pos, r, J, dl, k
         if info[0] == NONE or delta < 0.0:
             continue
         active += 1
-        f = kc * delta**m1
-        kf = kc * m1 * delta ** (m1 - 1.0) if (m1 != 1.0) else kc
+        # the linear laws' forces without pow (delta ** 1.0 is delta): written as one branch
+        # for the two, LLVM no longer computes the pow whichever way the test goes
+        if m1 == 1.0:
+            f, kf = kc * delta, kc
+        else:
+            f, kf = kc * delta**m1, kc * m1 * delta ** (m1 - 1.0)
         l0, l1, l2 = loc[idx[0]], loc[idx[1]], loc[idx[2]]
         loaded |= (1 << l0) | (1 << l1)
         for a in range(3):
@@ -337,16 +379,19 @@ def _assemble(x, geo, law, torque, nk, cand, loc, glo, m, free, pos, r, J, dl, k
         xa = x[glo[a]]
         if loaded & (1 << a):
             dphi = xa - phi0
-            r[a] += kphi * math.copysign(abs(dphi) ** nkp, dphi) - t0
-            ad = abs(dphi)
-            J[a, a] += kphi if nkp == 1.0 else kphi * nkp * max(ad, 1e-12) ** (nkp - 1.0)
+            if nkp == 1.0:  # copysign(|dphi|, dphi) is dphi
+                r[a] += kphi * dphi - t0
+                J[a, a] += kphi
+            else:
+                r[a] += kphi * math.copysign(abs(dphi) ** nkp, dphi) - t0
+                J[a, a] += kphi * nkp * max(abs(dphi), 1e-12) ** (nkp - 1.0)
         else:
             r[a] = (xa - free) * kphi
             J[a, a] = kphi
     return active
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _sweep(x, geo, nk, pos, near, skip, dl, kinds, pts, grad, hess, info, idx, mods, kmin, ncyc,
            th1):
     """The slots of the window near the path of contact (``near``) and not in ``skip`` at
@@ -363,7 +408,7 @@ def _sweep(x, geo, nk, pos, near, skip, dl, kinds, pts, grad, hess, info, idx, m
         pts[s, 0], pts[s, 1] = info[1], info[2]
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _close_gap(x, geo, torque, kc, nslot, dl, kinds, near, cand, guard):
     """No pair touches: turn the gear until the flanks on the loaded side touch (``dl`` and
     ``kinds`` from a sweep at x); those flanks join the slots in play."""

@@ -49,20 +49,20 @@ from .layout import (  # noqa: F401  (NGEO, NINFO: for the callers of this modul
 )
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", _nrt=False)
 def _wrap(x):
     if -math.pi <= x < math.pi:  # the usual case, exact
         return x
     return (x + math.pi) % (2.0 * math.pi) - math.pi
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", _nrt=False)
 def _zcross(vx, vy):
     """z x v."""
     return -vy, vx
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", _nrt=False)
 def _corner(cx, cy, rb, b, ta):
     """Tip corner of the "+" flank of a tooth whose carried base circle is (cx, cy, rb)."""
     beta = b - ta
@@ -72,7 +72,7 @@ def _corner(cx, cy, rb, b, ta):
     )
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", _nrt=False)
 def _tangent_from(ex, ey, rb):
     """Tangent from a point E (relative to a circle's centre) to the circle of radius rb, on the
     side for which E = rb e(beta) + l e_perp(beta), l > 0. Returns (beta, l, cos beta,
@@ -86,7 +86,7 @@ def _tangent_from(ex, ey, rb):
     return math.atan2(sb, cb), ell, cb, sb
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def plus_contact(geo, g1, ja1, phi1, th2, g2r, ja2, phi2, grad, hess, info):
     """Penetration of a pinion tooth's "+" flank and a gear tooth's "+" flank.
 
@@ -125,7 +125,7 @@ def plus_contact(geo, g1, ja1, phi1, th2, g2r, ja2, phi2, grad, hess, info):
     )
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def plus_contact_cs(geo, u1c, u1s, cp1, sp1, gp1, u2c, u2s, cp2, sp2, gp2, grad, hess, info):
     """``plus_contact`` from the cosines and sines of its angles, so that a caller that knows
     them (the static kernel: the joints' directions are fixed during a position's iterations)
@@ -258,7 +258,7 @@ def plus_contact_cs(geo, u1c, u1s, cp1, sp1, gp1, u2c, u2s, cp2, sp2, gp2, grad,
     return delta
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def mirror_back(grad, info):
     """Turn a "+"-flank result of the mirror image into the back flanks' own: the first
     derivatives and the y components of the contact point and force direction change sign."""
@@ -268,7 +268,7 @@ def mirror_back(grad, info):
     info[4] = -info[4]
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def flank_contact(geo, back, g1, phi1, th2, g2r, phi2, grad, hess, info):
     """``plus_contact`` for the drive ("+", back = False) or back ("-", back = True) flanks.
 
@@ -286,7 +286,7 @@ def flank_contact(geo, back, g1, phi1, th2, g2r, phi2, grad, hess, info):
     return delta
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def slot_unknowns(slot, nk, idx):
     """Indices in q of (phi1, phi2, theta2) for ``slot`` of a window of ``nk`` driver teeth
     (layout in ``slot_contact``)."""
@@ -297,7 +297,7 @@ def slot_unknowns(slot, nk, idx):
     idx[2] = 0
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def slot_angles(geo, slot, th1, kmin):
     """Centre-line angles of the slot's driver tooth (at driver angle th1) and driven tooth (at
     theta2 = 0), rad."""
@@ -306,7 +306,7 @@ def slot_angles(geo, slot, th1, kmin):
     return th1 + 2.0 * math.pi * k / geo[Z1], math.pi + geo[EPS2] + 2.0 * math.pi * jg / geo[Z2]
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def slot_contact(geo, slot, q, th1, kmin, nk, grad, hess, info, idx):
     """Contact of one slot of the general detection's window.
 

@@ -284,7 +284,7 @@ def workspace(npos, nk, sets=1):
     n, nslot = 2 * nk + 2, 2 * nk
     return (np.zeros((sets, 2, npos)), np.zeros((sets, 3, npos, nslot)),
             np.zeros((sets, npos), dtype=np.int64), np.zeros((sets, npos, n)),
-            np.zeros((6, n)), np.zeros((3, n, n)), np.zeros((2, n), dtype=np.int64),
+            np.zeros((6, n)), np.zeros((2, n, n)), np.zeros((3, n), dtype=np.int64),
             np.zeros((2, nslot), dtype=np.bool_), np.zeros((2, nslot)), np.zeros((nslot, 2)),
             np.zeros((6, nslot)), np.zeros(4), np.zeros((3, 3)), np.zeros(NINFO),
             np.zeros(3, dtype=np.int64))
