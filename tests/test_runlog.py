@@ -10,7 +10,7 @@ from hypothesis import strategies as st
 
 from fuzzygear.errors import InputError
 from fuzzygear.study.config import load_study
-from fuzzygear.study.runlog import run_key, run_keys
+from fuzzygear.study.runlog import params_texts, run_key, run_keys
 from fuzzygear.study.runner import run_study
 
 from .conftest import PAPER
@@ -115,3 +115,42 @@ def test_run_keys_are_run_key_of_every_row(names, data):
     rows = data.draw(st.lists(st.lists(st.floats(allow_nan=True), min_size=len(names),
                                        max_size=len(names)), min_size=1, max_size=6))
     assert run_keys(names, np.array(rows)) == [run_key(names, r) for r in rows]
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(st.text(min_size=1, max_size=12), min_size=1, max_size=5, unique=True),
+       st.data())
+def test_params_texts_are_the_json_of_every_row(names, data):
+    """The params column built at once is json's text of each row's {name: value}, in the
+    names' order, and reads back to the same floats, for any names and floats."""
+    rows = data.draw(st.lists(st.lists(st.floats(allow_nan=True), min_size=len(names),
+                                       max_size=len(names)), min_size=1, max_size=6))
+    texts = params_texts(names, np.array(rows))
+    assert texts == [json.dumps(dict(zip(names, map(float, r), strict=True))) for r in rows]
+    back = [list(json.loads(t).values()) for t in texts]
+    np.testing.assert_array_equal(np.array(back, float), np.array(rows, float))
+
+
+def test_the_log_is_synced_to_the_disk_by_the_clock(tmp_path, monkeypatch):
+    """Commits go to the write-ahead log (readable at once, by any connection); the database
+    file itself takes them at a checkpoint, which ``record`` makes every CHECKPOINT_S."""
+    from fuzzygear.study import runlog
+
+    path = tmp_path / "runlog.sqlite"
+    names = ["a", "b"]
+    rng = np.random.default_rng(1)
+
+    def batch(n):
+        return rng.normal(size=(n, 2)), [(True, rng.normal(size=64), 0.0, "h")] * n
+
+    monkeypatch.setattr(runlog, "CHECKPOINT_S", 1e9)
+    log = runlog.RunLog(path, "fp")
+    log.record(names, *batch(300))
+    unsynced = path.stat().st_size
+    other = sqlite3.connect(path)
+    assert other.execute("SELECT COUNT(*) FROM runs").fetchone()[0] == 300
+    other.close()
+    monkeypatch.setattr(runlog, "CHECKPOINT_S", 0.0)
+    log.record(names, *batch(1))
+    assert path.stat().st_size > unsynced + 300 * 64 * 8  # the 301 curves are in the file
+    log.close()

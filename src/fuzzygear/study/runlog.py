@@ -1,12 +1,15 @@
 """Crash-safe run log of a study: one SQLite file (WAL) in the output folder.
 
 Every finished evaluation is committed at once: parameters, outputs, status, error text, wall
-time, host, attempts. An evaluation is identified by its named parameter set (names sorted, values
-at full precision), never by the order the parameters were written in, so a rerun of the same
-study evaluates only what is missing, identical parameter sets run once, and a stored value can
-never be read back onto another parameter. A log made by a
-different study (other fingerprint) is refused unless the caller asks for a new study, in which
-case the old file is kept under another name, never deleted.
+time, host, attempts. A commit survives the study's process being killed at any point; the log
+is synced to the disk (a checkpoint) every ``CHECKPOINT_S`` seconds rather than every thousand
+pages of the log, so that a power cut loses at most that much of the work. An evaluation is
+identified by its named parameter set (names sorted, values at full precision), never by the
+order the parameters were written in, so a rerun of the same study evaluates only what is
+missing, identical parameter sets run once, and a stored value can never be read back onto
+another parameter. A log made by a different study (other fingerprint) is refused unless the
+caller asks for a new study, in which case the old file is kept under another name, never
+deleted.
 """
 
 import json
@@ -36,6 +39,10 @@ CREATE TABLE IF NOT EXISTS runs (
 
 
 KEY_FORMAT = "named-v2"  # run keys before it were the values in the config's order
+# seconds between checkpoints: SQLite's own, every 1000 pages, synced the disk every 4 MB of
+# runs, 0.5 of the 1.5 s the log took of a 4-parameter study's main process; a slow study's
+# 4 MB could be hours of runs
+CHECKPOINT_S = 10.0
 
 
 def run_key(names, values) -> str:
@@ -54,6 +61,18 @@ def run_keys(names, points) -> list:
     rows = np.asarray(points, float).reshape(-1, len(names)).tolist()
     return ["{" + ", ".join([h + repr(row[i]) + '"' for h, i in zip(heads, order, strict=True)])
             + "}" for row in rows]
+
+
+def params_texts(names, rows) -> list:
+    """``json.dumps(dict(zip(names, row)))`` of every row (the ``params`` column: the values
+    as given, in the config's order), the same strings built as ``run_keys`` builds its own
+    (json writes a finite float as its ``repr``)."""
+    rows = np.asarray(rows, float).reshape(-1, len(names))
+    if not np.isfinite(rows).all():
+        return [json.dumps(dict(zip(names, r, strict=True))) for r in rows.tolist()]
+    heads = [json.dumps(n) + ": " for n in names]
+    return ["{" + ", ".join([h + repr(v) for h, v in zip(heads, r, strict=True)]) + "}"
+            for r in rows.tolist()]
 
 
 def iter_keys(names, points):
@@ -113,6 +132,8 @@ class RunLog:
         self.db = sqlite3.connect(self.path, timeout=30)
         self.db.execute("PRAGMA journal_mode=WAL")
         self.db.execute("PRAGMA synchronous=NORMAL")
+        self.db.execute("PRAGMA wal_autocheckpoint=0")  # ``record`` checkpoints by the clock
+        self._synced = time.monotonic()
         self.db.executescript(SCHEMA)
         self.db.execute("SELECT key, params, status, attempts FROM runs LIMIT 1").fetchall()
         return self.db.execute("SELECT value FROM meta WHERE key='fingerprint'").fetchone()
@@ -144,16 +165,17 @@ class RunLog:
         """Log one batch of (ok, value or error, wall seconds, host) results, committed at
         once."""
         now = time.time()
-        keys = run_keys(names, rows)
+        keys, params = run_keys(names, rows), params_texts(names, rows)
+        shapes = {}
         data = []
-        for key, row, (ok, value, wall_s, host) in zip(keys, rows, results, strict=True):
-            params = json.dumps(dict(zip(names, map(float, row), strict=True)))
+        for key, par, (ok, value, wall_s, host) in zip(keys, params, results, strict=True):
             if ok:
                 arr = np.ascontiguousarray(value, dtype=np.float64)
-                data.append((key, params, "ok", arr.tobytes(), json.dumps(arr.shape), None,
-                             wall_s, host, now))
+                shape = shapes.get(arr.shape) or shapes.setdefault(arr.shape,
+                                                                   json.dumps(arr.shape))
+                data.append((key, par, "ok", arr.tobytes(), shape, None, wall_s, host, now))
             else:
-                data.append((key, params, "failed", None, None, str(value), wall_s, host, now))
+                data.append((key, par, "failed", None, None, str(value), wall_s, host, now))
         with self.db:
             self.db.executemany(
                 """INSERT INTO runs (key, params, status, output, shape, error, wall_s, host,
@@ -165,6 +187,9 @@ class RunLog:
                      attempts=runs.attempts + 1""",
                 data,
             )
+        if time.monotonic() - self._synced >= CHECKPOINT_S:
+            self.db.execute("PRAGMA wal_checkpoint(PASSIVE)")
+            self._synced = time.monotonic()
 
     def fill(self, names, points):
         """The outputs of the evaluations at the rows of ``points``, streamed into one array:
