@@ -40,17 +40,24 @@ def _analytic(case: CaseConfig) -> bool:
 
 
 def _with_laws(model, laws: dict):
-    tooth, contact, torque = {}, {}, model.torque
+    tooth, contact, torque = [], [], model.torque
     for path, v in laws.items():
         part, key = _LAW[path]
         if part == "tooth":
-            tooth[key] = v
+            tooth.append((key, v))
         elif part == "contact":
-            contact[key] = v
+            contact.append((key, v))
         else:
             torque = v
-    return replace(model, tooth=replace(model.tooth, **tooth),
-                   contact=replace(model.contact, **contact), torque=torque)
+    return replace(model, tooth=_replaced(model.tooth, tuple(tooth)),
+                   contact=_replaced(model.contact, tuple(contact)), torque=torque)
+
+
+@lru_cache(maxsize=4096)
+def _replaced(law, items: tuple):
+    # a grid's runs share each law's values (a 4-parameter study's 13,921 runs have 263 tooth
+    # laws and 25 contact laws): each is built once, not once a run
+    return replace(law, **dict(items)) if items else law
 
 
 @dataclass(frozen=True)
