@@ -68,3 +68,28 @@ def test_a_drawn_study_leaves_xarray_to_the_helper(tmp_path):
         pytest.skip("no second core: this process writes the dataset itself")
     assert p.stdout.split()[-1] == "False"
     assert (tmp_path / "out" / "study.nc").stat().st_size > 1000
+
+
+def test_a_large_study_writes_its_outputs_from_forked_processes(tmp_path):
+    """A study whose curves stay in its own process (more than ``HAND_OVER``, or no helper)
+    writes the dataset and draws the figures in processes forked from it: it imports neither
+    xarray nor matplotlib, and the forked processes keep dask out as the helper does."""
+    from fuzzygear.study.runner import FIGURES
+
+    from .test_study import small_study
+
+    cfg = small_study(tmp_path, levels=1, points=2)
+    code = ("import sys\n"
+            "from fuzzygear.study import runner\n"
+            "from fuzzygear.study.config import load_study\n"
+            "from tests.test_drawing import _dask_blocked\n"
+            f"runner.run_study(load_study({str(cfg)!r}), {str(tmp_path / 'out')!r})\n"
+            "print('xarray' in sys.modules, 'matplotlib' in sys.modules,\n"
+            "      all(runner._forked({k: (_dask_blocked, ()) for k in 'ab'}).values()))\n")
+    p = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    if (os.cpu_count() or 1) < 2:
+        pytest.skip("no second core: this process writes the dataset itself")
+    assert p.stdout.split()[-3:] == ["False", "False", "True"]
+    assert (tmp_path / "out" / "study.nc").stat().st_size > 1000
+    assert all((tmp_path / "out" / name).stat().st_size > 1000 for name in FIGURES.values())

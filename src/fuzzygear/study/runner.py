@@ -84,8 +84,8 @@ def run_study(cfg: StudyConfig, out, executor=None, where="in this process", qui
     (cycle_ratio, ste_um) is an FE reference drawn in Fig 5 and set against the fuzzy STE in
     the report. ``locked``: the caller holds ``study_folder(cfg, out)`` already. ``drawer``:
     ``drawing.helpers(*drawing.OUTPUTS)``, which draw the figures and write the dataset when
-    the runs' curves are small (``HAND_OVER``); otherwise, and by default, this process writes
-    the dataset and processes forked from it draw.
+    the runs' curves are small (``HAND_OVER``); otherwise, and by default, processes forked
+    from this one write the dataset and draw.
     """
     t0 = time.perf_counter()
     if locked:
@@ -259,11 +259,8 @@ def _write_outputs(outcome, cfg, out, config_text, quiet, t0, drawer=None):
     if drawn is not None:
         outcome.files.update(drawn)
     else:
-        from .export import write_dataset
-
-        outcome.files["dataset"] = phase("dataset", out / "study.nc",
-                                         lambda: write_dataset(outcome, cfg, out / "study.nc"))
-        outcome.files.update(phase("figures", "figures", lambda: write_figures(outcome, cfg, out)))
+        outcome.files.update(phase("dataset and figures (at once)", "dataset and figures",
+                                   lambda: _write_forked(outcome, cfg, out)))
     outcome.wall_s = time.perf_counter() - t0  # the report states the time up to itself
     outcome.files["report"] = phase(
         "report", out / "report.html",
@@ -277,10 +274,7 @@ def _drawn(drawer, outcome, cfg, out):
     from ..drawing import run_all
 
     figures, writer = drawer
-    # computed here, once, they travel with the result (the summary needs them too); each
-    # process would otherwise compute them again
-    for method in ("hanss", "paper", "paper_unit_free"):
-        outcome.result.influence(method)
+    _influences(outcome)
     dataset = writer.submit(_dataset, outcome, cfg, out / "study.nc")
     args = _figure_args(outcome, cfg, out)
     keys = ["influence_levels", *(k for k in args if k != "influence_levels")]
@@ -288,6 +282,25 @@ def _drawn(drawer, outcome, cfg, out):
     return {**dict(zip(keys, done, strict=True)), "dataset": dataset.result()}
 
 
+def _influences(outcome):
+    # computed here, once, they travel with the result, or are inherited by the processes
+    # forked from this one (the summary needs them too); each process would otherwise compute
+    # them again
+    for method in ("hanss", "paper", "paper_unit_free"):
+        outcome.result.influence(method)
+
+
+def _write_forked(outcome, cfg, out):
+    """The dataset and Figs 5-8 by processes forked from this one (``_forked``), which read the
+    curves in place: the dataset's first, then the slowest figure's. This process imports
+    neither xarray nor matplotlib (the dataset's process took 2.4 s of a 5-parameter study
+    here, half of it importing dask and distributed for an xarray that has no dask arrays)."""
+    _influences(outcome)
+    tasks = {"dataset": (_dataset, (outcome, cfg, out / "study.nc"))}
+    args = _figure_args(outcome, cfg, out)
+    for k in ("influence_levels", *(k for k in args if k != "influence_levels")):
+        tasks[k] = (_draw, args[k])
+    return _forked(tasks)
 def _dataset(outcome, cfg, path):
     # imported where it runs: xarray, with pandas and dask, would cost this process 40 MiB
     from .export import write_dataset
@@ -317,25 +330,24 @@ def _figure_args(outcome, cfg, out):
             for k, name in FIGURES.items()}
 
 
-def write_figures(outcome, cfg, out):
-    """Figs 5-8 into ``out``. On a multi-core machine they are drawn at once by forked
-    processes, which inherit this one's imports (matplotlib's rendering is what costs)."""
+def _forked(tasks):
+    """{key: fn(*args)} of ``tasks`` {key: (fn, args)}, run in their order by as many processes
+    forked from this one as there are cores (or here, on one core): the processes read the
+    tasks' data from the memory they fork with (passed as task arguments, every run's curves
+    would be pickled once per task)."""
     import multiprocessing as mp
     import os
     from concurrent.futures import ProcessPoolExecutor
 
-    args = _figure_args(outcome, cfg, out)
-    n = min(len(args), os.cpu_count() or 1)
+    n = min(len(tasks), os.cpu_count() or 1)
     if n < 2 or "fork" not in mp.get_all_start_methods():
-        return {k: _draw(*a) for k, a in args.items()}
-    # the processes read the figures' data from the memory they fork with: passed as task
-    # arguments, every run's curves would be pickled once per figure
+        return {k: fn(*args) for k, (fn, args) in tasks.items()}
     global _FORKED
-    _FORKED = args
+    _FORKED = tasks
     try:
         with ProcessPoolExecutor(n, mp_context=mp.get_context("fork"),
-                                 initializer=die_with_parent) as ex:
-            futures = {k: ex.submit(_draw_forked, k) for k in args}
+                                 initializer=_forked_ready) as ex:
+            futures = {k: ex.submit(_forked_task, k) for k in tasks}
             return {k: f.result() for k, f in futures.items()}
     finally:
         _FORKED = None
@@ -344,5 +356,15 @@ def write_figures(outcome, cfg, out):
 _FORKED = None
 
 
-def _draw_forked(key):
-    return _draw(*_FORKED[key])
+def _forked_ready():
+    import sys
+
+    die_with_parent()
+    # xarray imports dask, if installed, to tell dask arrays from others (1 s here, and
+    # distributed on a netCDF write): a forked process has none, unless this one imported dask
+    sys.modules.setdefault("dask", None)
+
+
+def _forked_task(key):
+    fn, args = _FORKED[key]
+    return fn(*args)
