@@ -211,7 +211,7 @@ class RunLog:
         failures, seen = [], np.zeros(len(points), bool)
         fits = {}  # shape text -> whether it is the first curve's shape
         cur = self.db.execute("SELECT key, status, output, shape, error FROM runs")
-        while rows := cur.fetchmany(4096):
+        while rows := cur.fetchmany(1024):
             got, blobs = [], []
             for key, status, blob, shape, err in rows:
                 i = index.get(key)
