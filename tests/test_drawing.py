@@ -57,17 +57,23 @@ def test_a_drawn_study_leaves_xarray_to_the_helper(tmp_path):
     from .test_study import small_study
 
     cfg = small_study(tmp_path, levels=1, points=2)
-    code = ("import sys\n"
-            "from fuzzygear.cli import app\n"
-            f"app(['study', {str(cfg)!r}, '--out', {str(tmp_path / 'out')!r}, '--quiet'],\n"
-            "    standalone_mode=False)\n"
-            "print('xarray' in sys.modules)\n")
-    p = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True)
-    assert p.returncode == 0, p.stderr
-    if (os.cpu_count() or 1) < 2:
-        pytest.skip("no second core: this process writes the dataset itself")
-    assert p.stdout.split()[-1] == "False"
+    words = _fresh_process("from fuzzygear.cli import app\n"
+                           f"app(['study', {str(cfg)!r}, '--out', {str(tmp_path / 'out')!r}, "
+                           "'--quiet'], standalone_mode=False)\n"
+                           "print('xarray' in sys.modules)\n")
+    assert words[-1] == "False"
     assert (tmp_path / "out" / "study.nc").stat().st_size > 1000
+
+
+def _fresh_process(code):
+    """The words ``code`` prints, run (after ``import sys``) by a fresh interpreter in the
+    repository; skips where there is no second core (no helper, no forked processes)."""
+    if (os.cpu_count() or 1) < 2:
+        pytest.skip("no second core: the study's own process writes and draws")
+    p = subprocess.run([sys.executable, "-c", "import sys\n" + code], cwd=ROOT,
+                       capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    return p.stdout.split()
 
 
 def test_a_large_study_writes_its_outputs_from_forked_processes(tmp_path):
@@ -79,17 +85,13 @@ def test_a_large_study_writes_its_outputs_from_forked_processes(tmp_path):
     from .test_study import small_study
 
     cfg = small_study(tmp_path, levels=1, points=2)
-    code = ("import sys\n"
-            "from fuzzygear.study import runner\n"
-            "from fuzzygear.study.config import load_study\n"
-            "from tests.test_drawing import _dask_blocked\n"
-            f"runner.run_study(load_study({str(cfg)!r}), {str(tmp_path / 'out')!r})\n"
-            "print('xarray' in sys.modules, 'matplotlib' in sys.modules,\n"
-            "      all(runner._forked({k: (_dask_blocked, ()) for k in 'ab'}).values()))\n")
-    p = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True)
-    assert p.returncode == 0, p.stderr
-    if (os.cpu_count() or 1) < 2:
-        pytest.skip("no second core: this process writes the dataset itself")
-    assert p.stdout.split()[-3:] == ["False", "False", "True"]
+    words = _fresh_process(
+        "from fuzzygear.study import runner\n"
+        "from fuzzygear.study.config import load_study\n"
+        "from tests.test_drawing import _dask_blocked\n"
+        f"runner.run_study(load_study({str(cfg)!r}), {str(tmp_path / 'out')!r})\n"
+        "print('xarray' in sys.modules, 'matplotlib' in sys.modules,\n"
+        "      all(runner._forked({k: (_dask_blocked, ()) for k in 'ab'}).values()))\n")
+    assert words[-3:] == ["False", "False", "True"]
     assert (tmp_path / "out" / "study.nc").stat().st_size > 1000
     assert all((tmp_path / "out" / name).stat().st_size > 1000 for name in FIGURES.values())
