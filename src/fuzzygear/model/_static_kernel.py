@@ -21,7 +21,7 @@ general detection's window, 14 unknowns, about 3 Newton iterations a position):
   (computed whichever way the test for it went) 7 %, and the line search factored the
   Newton step's matrix a second time: ``_curve`` and its functions run without reference
   counting (they allocate nothing), the linear laws skip pow, and one LU factorisation
-  serves the step and its line search, which made a curve 1.3x faster with every output the
+  serves the step and its line search, which made a curve 1.2-1.3x faster with every output the
   same bit for bit.
 """
 

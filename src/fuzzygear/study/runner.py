@@ -293,14 +293,16 @@ def _influences(outcome):
 def _write_forked(outcome, cfg, out):
     """The dataset and Figs 5-8 by processes forked from this one (``_forked``), which read the
     curves in place: the dataset's first, then the slowest figure's. This process imports
-    neither xarray nor matplotlib (the dataset's process took 2.4 s of a 5-parameter study
-    here, half of it importing dask and distributed for an xarray that has no dask arrays)."""
+    neither xarray nor matplotlib (writing the dataset itself took it 2.4 s of a 5-parameter
+    study here, about 1 s of which importing dask and distributed for no dask array)."""
     _influences(outcome)
     tasks = {"dataset": (_dataset, (outcome, cfg, out / "study.nc"))}
     args = _figure_args(outcome, cfg, out)
     for k in ("influence_levels", *(k for k in args if k != "influence_levels")):
         tasks[k] = (_draw, args[k])
     return _forked(tasks)
+
+
 def _dataset(outcome, cfg, path):
     # imported where it runs: xarray, with pandas and dask, would cost this process 40 MiB
     from .export import write_dataset
