@@ -95,3 +95,24 @@ def test_a_large_study_writes_its_outputs_from_forked_processes(tmp_path):
     assert words[-3:] == ["False", "False", "True"]
     assert (tmp_path / "out" / "study.nc").stat().st_size > 1000
     assert all((tmp_path / "out" / name).stat().st_size > 1000 for name in FIGURES.values())
+
+
+def test_outputs_are_written_where_xarray_was_imported_first(tmp_path):
+    """A process that imported xarray before (a user's script, a test session) hands its
+    helpers and forked processes an xarray that has found dask installed: they keep dask in,
+    or xarray's first dataset fails to import it. Both ways of writing the outputs."""
+    from .test_study import small_study
+
+    cfg = small_study(tmp_path, levels=1, points=2)
+    words = _fresh_process(
+        "import xarray\n"
+        "from fuzzygear.cli import app\n"
+        "from fuzzygear.study import runner\n"
+        "from fuzzygear.study.config import load_study\n"
+        f"runner.run_study(load_study({str(cfg)!r}), {str(tmp_path / 'forked')!r})\n"
+        f"app(['study', {str(cfg)!r}, '--out', {str(tmp_path / 'helpers')!r}, '--quiet'],\n"
+        "    standalone_mode=False)\n"
+        "print('done')\n")
+    assert words[-1] == "done"
+    for out in ("forked", "helpers"):
+        assert (tmp_path / out / "study.nc").stat().st_size > 1000

@@ -61,14 +61,22 @@ def _ready(modules):
     from .study.execution import die_with_parent
 
     die_with_parent()
-    # xarray imports dask, if installed, to tell dask arrays from others: a second here, for
-    # nothing, as this process has none
-    sys.modules.setdefault("dask", None)
+    keep_dask_out()
     for name in modules:
         mod = importlib.import_module(name)
         warm = getattr(mod, "warm_up", None)
         if warm is not None:
             warm()
+
+
+def keep_dask_out():
+    """In a process that has no dask array (a helper, or one forked to write outputs): xarray
+    imports dask, if installed, to tell dask arrays from others, a second here, and its netCDF
+    write distributed. Unless dask is imported already, or xarray is (it has then found dask
+    installed, remembers it, and would fail to import it): imported after this, xarray finds no
+    dask."""
+    if "xarray" not in sys.modules:
+        sys.modules.setdefault("dask", None)
 
 
 _TASKS = None

@@ -359,12 +359,10 @@ _FORKED = None
 
 
 def _forked_ready():
-    import sys
+    from ..drawing import keep_dask_out
 
     die_with_parent()
-    # xarray imports dask, if installed, to tell dask arrays from others (1 s here, and
-    # distributed on a netCDF write): a forked process has none, unless this one imported dask
-    sys.modules.setdefault("dask", None)
+    keep_dask_out()
 
 
 def _forked_task(key):
