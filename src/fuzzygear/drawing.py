@@ -70,11 +70,10 @@ def _ready(modules):
 
 
 def keep_dask_out():
-    """In a process that has no dask array (a helper, or one forked to write outputs): xarray
-    imports dask, if installed, to tell dask arrays from others, a second here, and its netCDF
-    write distributed. Unless dask is imported already, or xarray is (it has then found dask
-    installed, remembers it, and would fail to import it): imported after this, xarray finds no
-    dask."""
+    """Keep dask out of a process that has no dask array (a helper, or one forked to write the
+    outputs): xarray imports dask, if installed, to tell dask arrays from others (a second
+    here, and distributed on a netCDF write). Not where dask is imported already, nor where
+    xarray is: it has then found dask installed, remembers it, and would fail to import it."""
     if "xarray" not in sys.modules:
         sys.modules.setdefault("dask", None)
 
