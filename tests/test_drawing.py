@@ -116,3 +116,30 @@ def test_outputs_are_written_where_xarray_was_imported_first(tmp_path):
     assert words[-1] == "done"
     for out in ("forked", "helpers"):
         assert (tmp_path / out / "study.nc").stat().st_size > 1000
+
+
+def test_a_large_study_hands_the_helper_its_figures_without_the_curves(tmp_path):
+    """Above ``HAND_OVER`` the figures' helper gets the result without the runs' curves and the
+    runs Fig 5 draws, and a forked process writes the dataset: the same figures, byte for
+    byte, as the helper drawing from the whole result, and the same dataset."""
+    import xarray as xr
+
+    from fuzzygear.study.runner import FIGURES
+
+    from .test_study import small_study
+
+    cfg = small_study(tmp_path, levels=2, points=3)
+    words = _fresh_process(
+        "from fuzzygear.cli import app\n"
+        "from fuzzygear.study import runner\n"
+        f"for out, limit in (({str(tmp_path / 'whole')!r}, runner.HAND_OVER), "
+        f"({str(tmp_path / 'light')!r}, 0)):\n"
+        "    runner.HAND_OVER = limit\n"
+        f"    app(['study', {str(cfg)!r}, '--out', out, '--quiet'], standalone_mode=False)\n"
+        "print('xarray' in sys.modules)\n")
+    assert words[-1] == "False"
+    for name in FIGURES.values():
+        assert (tmp_path / "light" / name).read_bytes() == (tmp_path / "whole" / name).read_bytes()
+    with xr.open_dataset(tmp_path / "light" / "study.nc") as a, \
+            xr.open_dataset(tmp_path / "whole" / "study.nc") as b:
+        xr.testing.assert_identical(a, b)

@@ -26,3 +26,28 @@ def value_at(values, cycle_ratio, at):
 def membership_at(res, cycle_ratio, at):
     """Lower and upper STE per level at cycle ratio ``at`` (linear between positions)."""
     return value_at(res.lower, cycle_ratio, at), value_at(res.upper, cycle_ratio, at)
+
+
+def runs_by_level(res, max_runs=400):
+    """The runs Fig 5 draws (``plots.plot_runs``): ``(levels, total)``, ``levels`` a list of
+    (mu, curves (k, positions)) by the highest membership level each evaluated run belongs to,
+    ``total`` the number of evaluated runs. A level with more than ``max_runs`` runs gives that
+    many: every run that attains the level's lowest or highest value at some position, and an
+    even spread of the others."""
+    best = res.plan.highest_level()
+    levels, total = [], 0
+    for j, mu in enumerate(res.mu):
+        rows = np.flatnonzero((best == j) & res.ok)
+        total += rows.size
+        if rows.size:
+            levels.append((float(mu), res.outputs[_some_runs(res.outputs, rows, max_runs)]))
+    return levels, total
+
+
+def _some_runs(outputs, rows, n):
+    if rows.size <= n:
+        return rows
+    y = outputs[rows]
+    ends = np.union1d(np.argmin(y, axis=0), np.argmax(y, axis=0))
+    spread = np.linspace(0, rows.size - 1, max(n - ends.size, 0)).astype(int)
+    return rows[np.union1d(ends, spread)]

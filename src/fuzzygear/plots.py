@@ -6,7 +6,7 @@ import matplotlib
 import numpy as np
 from matplotlib.figure import Figure
 
-from .cycle import membership_at, period, value_at  # noqa: F401 (the plots' API)
+from .cycle import membership_at, period, runs_by_level, value_at  # noqa: F401 (the plots' API)
 
 
 def subplots(*args, figsize=(7, 4), **kw):
@@ -113,29 +113,26 @@ def _grey(mu):
     return str(0.68 * (1.0 - mu))
 
 
-def plot_runs(res, cycle_ratio, ax=None, fem=None, max_runs=400):
+def plot_runs(res, cycle_ratio, ax=None, fem=None, max_runs=400, runs=None):
     """Every run's STE along the mesh cycle, grey shade by membership level (darker = higher;
     paper Fig 5). ``fem``: optional (cycle_ratio, ste_um) drawn as a black line with crosses.
 
     A level with more than ``max_runs`` runs draws that many: every run that attains the level's
     lowest or highest STE at some position, and an even spread of the others (the title says
     how many were drawn); a hundred thousand curves would take most of a study's time to draw
-    and show no more (2000 a level took 2.7 s of a 4-parameter study's 17, 400 take 0.7)."""
+    and show no more (2000 a level took 2.7 s of a 4-parameter study's 17, 400 take 0.7).
+    ``runs``: ``cycle.runs_by_level(res, max_runs)`` computed already (then ``res`` need not
+    hold the runs' curves)."""
     from matplotlib.collections import LineCollection
 
     ax = _axes(ax)
-    best = res.plan.highest_level()
+    levels, total = runs_by_level(res, max_runs) if runs is None else runs
     end = period(cycle_ratio)
     c = np.append(cycle_ratio, end)
-    drawn = total = 0
-    for j, mu in enumerate(res.mu):
-        rows = np.flatnonzero((best == j) & res.ok)
-        total += rows.size
-        if rows.size == 0:
-            continue
-        rows = _some_runs(res.outputs, rows, max_runs)
-        drawn += rows.size
-        y = np.concatenate([res.outputs[rows], res.outputs[rows, :1]], axis=1)
+    drawn = 0
+    for mu, curves in levels:
+        drawn += len(curves)
+        y = np.concatenate([curves, curves[:, :1]], axis=1)
         segs = np.stack([np.broadcast_to(c, y.shape), y], axis=-1)
         ax.add_collection(LineCollection(segs, colors=_grey(mu), linewidths=0.6,
                                          label=f"mu = {mu:.2f}"))
@@ -155,15 +152,6 @@ def plot_runs(res, cycle_ratio, ax=None, fem=None, max_runs=400):
 def _legend_outside(ax, **kw):
     """The legend right of the axes: inside, it hid the single-pair peak."""
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, borderaxespad=0, **kw)
-
-
-def _some_runs(outputs, rows, n):
-    if rows.size <= n:
-        return rows
-    y = outputs[rows]
-    ends = np.union1d(np.argmin(y, axis=0), np.argmax(y, axis=0))
-    spread = np.linspace(0, rows.size - 1, max(n - ends.size, 0)).astype(int)
-    return rows[np.union1d(ends, spread)]
 
 
 def plot_fuzzy_bands(res, cycle_ratio, ax=None):

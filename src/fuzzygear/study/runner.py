@@ -246,9 +246,7 @@ def _write_outputs(outcome, cfg, out, config_text, quiet, t0, drawer=None):
         return got
 
     drawn = None
-    # a large study's curves stay here: pickled to the helper they would be held twice, while
-    # processes forked from this one read them in place
-    if drawer is not None and outcome.result.outputs.nbytes <= HAND_OVER:
+    if drawer is not None:
         from concurrent.futures import BrokenExecutor
 
         try:
@@ -270,16 +268,31 @@ def _write_outputs(outcome, cfg, out, config_text, quiet, t0, drawer=None):
 def _drawn(drawer, outcome, cfg, out):
     """The figures and the dataset by the ``drawer``'s two helpers (``drawing.helpers``): the
     slowest figure in the first, the other figures in a process it forks, the dataset in the
-    second."""
+    second. A large study's curves stay here (``HAND_OVER``): pickled to the helpers, they
+    would be held twice; the figures' helper is then handed the result without them and the
+    runs Fig 5 draws (at most 400 a level), and a process forked from this one, which reads
+    them in place, writes the dataset."""
+    from ..cycle import runs_by_level
     from ..drawing import run_all
 
     figures, writer = drawer
     _influences(outcome)
-    dataset = writer.submit(_dataset, outcome, cfg, out / "study.nc")
-    args = _figure_args(outcome, cfg, out)
-    keys = ["influence_levels", *(k for k in args if k != "influence_levels")]
-    done = run_all(figures, [(_draw, args[k]) for k in keys])
-    return {**dict(zip(keys, done, strict=True)), "dataset": dataset.result()}
+    res = outcome.result
+    large = res.outputs.nbytes > HAND_OVER
+    task = (_dataset, (outcome, cfg, out / "study.nc"))
+    if large:
+        writing = _forking({"dataset": task})
+    else:
+        writing = contextlib.nullcontext({"dataset": writer.submit(task[0], *task[1])})
+    with writing as dataset:
+        args = _figure_args(outcome, cfg, out)
+        if large:
+            light = replace(res, outputs=res.outputs[:0], ok=res.ok[:0])
+            args = {k: (k, light, *a[2:], runs_by_level(res) if k == "runs" else None)
+                    for k, a in args.items()}
+        keys = ["influence_levels", *(k for k in args if k != "influence_levels")]
+        done = run_all(figures, [(_draw, args[k]) for k in keys])
+        return {**dict(zip(keys, done, strict=True)), "dataset": dataset["dataset"].result()}
 
 
 def _influences(outcome):
@@ -314,10 +327,10 @@ FIGURES = {"runs": "fig5_runs.png", "fuzzy": "fig6_fuzzy_ste.png",
            "influence_levels": "fig7_influence_levels.png", "influence": "fig8_influence.png"}
 
 
-def _draw(key, res, c, at, fem, path, quantiles=None):
+def _draw(key, res, c, at, fem, path, quantiles=None, runs=None):
     from .. import plots
 
-    fig = {"runs": lambda: plots.plot_runs(res, c, fem=fem),
+    fig = {"runs": lambda: plots.plot_runs(res, c, fem=fem, runs=runs),
            "fuzzy": lambda: plots.figure_fuzzy_ste(res, c, at, quantiles),
            "influence_levels": lambda: plots.figure_influence_levels(res, c),
            "influence": lambda: plots.plot_influence(res, c)}[key]()
@@ -334,23 +347,33 @@ def _figure_args(outcome, cfg, out):
 
 def _forked(tasks):
     """{key: fn(*args)} of ``tasks`` {key: (fn, args)}, run in their order by as many processes
-    forked from this one as there are cores (or here, on one core): the processes read the
-    tasks' data from the memory they fork with (passed as task arguments, every run's curves
-    would be pickled once per task)."""
+    forked from this one as there are cores (``_forking``), or here, on one core."""
+    import multiprocessing as mp
+    import os
+
+    if min(len(tasks), os.cpu_count() or 1) < 2 or "fork" not in mp.get_all_start_methods():
+        return {k: fn(*args) for k, (fn, args) in tasks.items()}
+    with _forking(tasks) as futures:
+        return {k: f.result() for k, f in futures.items()}
+
+
+@contextlib.contextmanager
+def _forking(tasks):
+    """{key: future} of ``tasks`` {key: (fn, args)}, submitted in their order to processes
+    forked from this one, one a task up to the number of cores; the processes read the tasks'
+    data from the memory they fork with (passed as task arguments, every run's curves would be
+    pickled once per task). Leaving the block waits for them."""
     import multiprocessing as mp
     import os
     from concurrent.futures import ProcessPoolExecutor
 
-    n = min(len(tasks), os.cpu_count() or 1)
-    if n < 2 or "fork" not in mp.get_all_start_methods():
-        return {k: fn(*args) for k, (fn, args) in tasks.items()}
     global _FORKED
     _FORKED = tasks
     try:
-        with ProcessPoolExecutor(n, mp_context=mp.get_context("fork"),
+        with ProcessPoolExecutor(min(len(tasks), os.cpu_count() or 1),
+                                 mp_context=mp.get_context("fork"),
                                  initializer=_forked_ready) as ex:
-            futures = {k: ex.submit(_forked_task, k) for k in tasks}
-            return {k: f.result() for k, f in futures.items()}
+            yield {k: ex.submit(_forked_task, k) for k in tasks}
     finally:
         _FORKED = None
 
