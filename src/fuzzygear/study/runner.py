@@ -229,7 +229,9 @@ def _run_locked(cfg, out, executor, where, quiet, new, config_text, outputs, mod
     return outcome
 
 
-HAND_OVER = 16e6  # bytes of run curves up to which the outputs go to ``drawing.helper``
+# bytes of run curves up to which the whole result goes to the helpers (``_drawn``); above
+# it the figures' helper gets it without them
+HAND_OVER = 16e6
 
 
 def _write_outputs(outcome, cfg, out, config_text, quiet, t0, drawer=None):
