@@ -287,14 +287,13 @@ def _drawn(drawer, outcome, cfg, out):
     else:
         writing = contextlib.nullcontext({"dataset": writer.submit(task[0], *task[1])})
     with writing as dataset:
-        args = _figure_args(outcome, cfg, out)
         if large:
-            light = replace(res, outputs=res.outputs[:0], ok=res.ok[:0])
-            args = {k: (k, light, *a[2:], runs_by_level(res) if k == "runs" else None)
-                    for k, a in args.items()}
-        keys = ["influence_levels", *(k for k in args if k != "influence_levels")]
-        done = run_all(figures, [(_draw, args[k]) for k in keys])
-        return {**dict(zip(keys, done, strict=True)), "dataset": dataset["dataset"].result()}
+            args = _figure_args(outcome, cfg, out, replace(res, outputs=res.outputs[:0],
+                                                           ok=res.ok[:0]), runs_by_level(res))
+        else:
+            args = _figure_args(outcome, cfg, out)
+        done = run_all(figures, [(_draw, a) for a in args.values()])
+        return {**dict(zip(args, done, strict=True)), "dataset": dataset["dataset"].result()}
 
 
 def _influences(outcome):
@@ -312,9 +311,7 @@ def _write_forked(outcome, cfg, out):
     study here, about 1 s of which importing dask and distributed for no dask array)."""
     _influences(outcome)
     tasks = {"dataset": (_dataset, (outcome, cfg, out / "study.nc"))}
-    args = _figure_args(outcome, cfg, out)
-    for k in ("influence_levels", *(k for k in args if k != "influence_levels")):
-        tasks[k] = (_draw, args[k])
+    tasks.update((k, (_draw, a)) for k, a in _figure_args(outcome, cfg, out).items())
     return _forked(tasks)
 
 
@@ -340,11 +337,15 @@ def _draw(key, res, c, at, fem, path, quantiles=None, runs=None):
     return path
 
 
-def _figure_args(outcome, cfg, out):
-    res, c = outcome.result, outcome.cycle_ratio
+def _figure_args(outcome, cfg, out, res=None, runs=None):
+    """``_draw``'s arguments for each figure, the slowest (Fig 7) first: it is the one drawn
+    while the others are. ``res``: the result drawn (default: the outcome's); ``runs``: Fig
+    5's (``cycle.runs_by_level``), where ``res`` lacks the runs' curves."""
+    res = outcome.result if res is None else res
     q = outcome.probabilistic.quantiles if outcome.probabilistic is not None else None
-    return {k: (k, res, c, tuple(cfg.study.membership_at), outcome.fem, out / name, q)
-            for k, name in FIGURES.items()}
+    return {k: (k, res, outcome.cycle_ratio, tuple(cfg.study.membership_at), outcome.fem,
+                out / FIGURES[k], q, runs if k == "runs" else None)
+            for k in sorted(FIGURES, key=lambda k: k != "influence_levels")}
 
 
 def _forked(tasks):
