@@ -2,6 +2,7 @@
 
 import json
 import sqlite3
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -49,6 +50,7 @@ def test_reordered_parameters_reuse_the_log_without_swapping_values(tmp_path):
     pin, gear = "geometry.pinion.tip_diameter", "geometry.gear.tip_diameter"
     out = tmp_path / "o"
     first = run_study(study_file(tmp_path, [pin, gear], "ab"), out, outputs=False)
+    assert not (out / "runlog.sqlite-wal").exists()  # closed (``close_later``) on return
     swapped = study_file(tmp_path, [gear, pin], "ba")
     again = run_study(swapped, out, outputs=False)
     fresh = run_study(swapped, tmp_path / "fresh", outputs=False)
@@ -154,3 +156,27 @@ def test_the_log_is_synced_to_the_disk_by_the_clock(tmp_path, monkeypatch):
     log.record(names, *batch(1))
     assert path.stat().st_size > unsynced + 300 * 64 * 8  # the 301 curves are in the file
     log.close()
+
+
+def test_close_later_checkpoints_into_the_file_from_another_thread(tmp_path, monkeypatch):
+    """``close_later`` closes the connection from a thread of its own (which sqlite3 refuses
+    unless the connection allows it): once joined, the database file alone holds every row and
+    the WAL is gone."""
+    from fuzzygear.study import runlog
+
+    path = tmp_path / "runlog.sqlite"
+    monkeypatch.setattr(runlog, "CHECKPOINT_S", 1e9)
+    log = runlog.RunLog(path, "fp")
+    rows = np.arange(400.0).reshape(200, 2)
+    log.record(["a", "b"], rows, [(True, np.full(64, float(i)), 0.0, "h") for i in range(200)])
+    size = path.stat().st_size
+    closer = log.close_later()
+    closer.join()
+    assert not closer.is_alive()
+    assert not Path(str(path) + "-wal").exists()
+    assert path.stat().st_size > size + 200 * 64 * 8
+    back = runlog.RunLog(path, "fp")
+    curves, ok, failures, missing = back.fill(["a", "b"], rows)
+    back.close()
+    assert ok.all() and not failures and missing.size == 0
+    np.testing.assert_array_equal(curves, np.repeat(np.arange(200.0)[:, None], 64, axis=1))

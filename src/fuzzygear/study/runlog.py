@@ -14,6 +14,7 @@ deleted.
 
 import json
 import sqlite3
+import threading
 import time
 from pathlib import Path
 
@@ -139,7 +140,8 @@ class RunLog:
 
     def _open(self):
         """Connect, create the tables of a new log, and return its fingerprint row."""
-        self.db = sqlite3.connect(self.path, timeout=30)
+        # another thread may close it (``close_later``), never use it alongside this one
+        self.db = sqlite3.connect(self.path, timeout=30, check_same_thread=False)
         self.db.execute("PRAGMA journal_mode=WAL")
         self.db.execute("PRAGMA synchronous=NORMAL")
         self.db.execute("PRAGMA wal_autocheckpoint=0")  # ``record`` checkpoints by the clock
@@ -165,6 +167,15 @@ class RunLog:
 
     def close(self):
         self.db.close()
+
+    def close_later(self):
+        """Close the log in a thread, returned started (join it before the folder is let go).
+        The last close checkpoints the WAL into the database file and syncs it: 0.2 s of a
+        4-parameter study, which this process spent waiting on the disk with nothing else to
+        do. The log must not be used after this call."""
+        closer = threading.Thread(target=self.db.close, name="runlog-close")
+        closer.start()
+        return closer
 
     def finished(self) -> dict:
         """{key: (status, attempts)} of every logged evaluation."""

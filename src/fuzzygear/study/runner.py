@@ -139,6 +139,7 @@ def _run_locked(cfg, out, executor, where, quiet, new, config_text, outputs, mod
     ste = SteModel.from_case(cfg.case)
     model = model or ste
     log = RunLog(out / "runlog.sqlite", cfg.fingerprint(), config_text, new)
+    closer = None
     try:
         todo = _todo(plan, log)
         reused = plan.n_evaluations - len(todo)
@@ -204,29 +205,34 @@ def _run_locked(cfg, out, executor, where, quiet, new, config_text, outputs, mod
         t1 = time.perf_counter()
         curves, ok, failed, missing = log.fill(names, plan.points)
         stats = log.stats()
+        closer = log.close_later()  # its disk sync overlaps the transformation and outputs
     finally:
-        log.close()
-    evaluated, retried = counts["evaluated"], counts["retried"]
-    res = _retransform(plan, curves, ok, failed, missing)
-    if errors is not None:
-        res = replace(res, error_estimate=errors)
-    phases["transformation"] = time.perf_counter() - t1
-    outcome = StudyOutcome(
-        result=res, cycle_ratio=ste.cycle_ratio(), evaluated_now=evaluated, reused=reused,
-        retried=retried, wall_s=0.0,
-        model_wall_s=sum(s["wall_s"] for s in stats.values()), where=where, files={}, fem=fem,
-        phases=phases, probabilistic=mc,
-    )
-    if outputs:
-        try:
-            _write_outputs(outcome, cfg, out, config_text, quiet, t0, drawer)
-        except KeyboardInterrupt:
-            raise Interrupted(f"interrupted while writing the outputs (each is the old one or "
-                              f"the new one, whole): all {res.n_evaluations} evaluations are in "
-                              f"{out / 'runlog.sqlite'}; the same command writes them again"
-                              ) from None
-    outcome.wall_s = time.perf_counter() - t0
-    return outcome
+        if closer is None:
+            log.close()
+    try:
+        evaluated, retried = counts["evaluated"], counts["retried"]
+        res = _retransform(plan, curves, ok, failed, missing)
+        if errors is not None:
+            res = replace(res, error_estimate=errors)
+        phases["transformation"] = time.perf_counter() - t1
+        outcome = StudyOutcome(
+            result=res, cycle_ratio=ste.cycle_ratio(), evaluated_now=evaluated, reused=reused,
+            retried=retried, wall_s=0.0,
+            model_wall_s=sum(s["wall_s"] for s in stats.values()), where=where, files={},
+            fem=fem, phases=phases, probabilistic=mc,
+        )
+        if outputs:
+            try:
+                _write_outputs(outcome, cfg, out, config_text, quiet, t0, drawer)
+            except KeyboardInterrupt:
+                raise Interrupted(f"interrupted while writing the outputs (each is the old one "
+                                  f"or the new one, whole): all {res.n_evaluations} evaluations "
+                                  f"are in {out / 'runlog.sqlite'}; the same command writes them "
+                                  "again") from None
+        outcome.wall_s = time.perf_counter() - t0
+        return outcome
+    finally:
+        closer.join()
 
 
 # bytes of run curves up to which the whole result goes to the helpers (``_drawn``); above
