@@ -211,3 +211,29 @@ def test_property_crisp_parameter_has_no_influence(x, c, scheme):
         inf = res.influence(method)
         assert inf.rho["y"] == 0
         assert np.isclose(inf.rho["x"] + inf.rho["y"] + inf.rho["z"], 1.0)
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.integers(1, 3), st.integers(2, 5), st.integers(1, 9), st.integers(0, 40),
+       st.integers(0, 2**31))
+def test_paper_derivative_sums_are_nansum_of_the_gradient_for_any_block(n, k, outs, block,
+                                                                        seed):
+    """The paper measure's sums over a level's grid, taken a block of output elements at a
+    time (``BLOCK_BYTES``), are numpy's ``nansum(abs(gradient))`` over the whole grid bit for
+    bit, NaNs (failed runs) included, along every axis and for every block size."""
+    from fuzzygear.fuzzy import influence
+
+    rng = np.random.default_rng(seed)
+    grid = rng.normal(size=(k,) * n + (outs,))
+    grid[rng.random(grid.shape[:n]) < 0.2] = np.nan
+    ax = np.sort(rng.uniform(0, 3, k)) + np.arange(k)
+    for i in range(n):
+        want = np.nansum(np.abs(np.gradient(grid, ax, axis=i, edge_order=1)),
+                         axis=tuple(range(n)))
+        old = influence.BLOCK_BYTES
+        try:
+            influence.BLOCK_BYTES = 8 * k**n * block
+            got = influence._abs_derivative_sums(grid, ax, i, n)
+        finally:
+            influence.BLOCK_BYTES = old
+        assert got.tobytes() == want.tobytes()

@@ -122,19 +122,54 @@ def hanss_influence(res) -> Influence:
 def paper_influence(res, unit_free=False) -> Influence:
     """The paper's Eqs 7-9; with ``unit_free`` each derivative is scaled by the parameter's
     interval width at the level (see the module docstring)."""
+    return paper_influences(res)["paper_unit_free" if unit_free else "paper"]
+
+
+def paper_influences(res) -> dict:
+    """``{"paper": ..., "paper_unit_free": ...}`` from one pass over the level grids: the two
+    differ only by each parameter's interval width at the level, so each derivative is taken
+    once."""
     names, m = res.names, len(res.mu) - 1
     shape = res.output_shape
     g = {n: np.zeros((m, *shape)) for n in names}
+    width = {n: np.ones((m, *([1] * len(shape)))) for n in names}
     for j, grid, axes in _levels(res):
         for i, n in enumerate(names):
             ax = axes[i]
             if ax.size < 2:
                 continue
-            d = np.gradient(grid, ax, axis=i, edge_order=1)
-            scale = ax[-1] - ax[0] if unit_free else 1.0
-            g[n][j] = scale * np.nansum(np.abs(d), axis=tuple(range(len(names))))
+            g[n][j] = _abs_derivative_sums(grid, ax, i, len(names))
+            width[n][j] = ax[-1] - ax[0]
+    return {"paper": _paper(res, g, m, "paper"),
+            "paper_unit_free": _paper(res, {n: width[n] * g[n] for n in names}, m,
+                                      "paper_unit_free")}
+
+
+# output elements a block of ``_abs_derivative_sums`` takes: about 1 MB of a level's grid
+BLOCK_BYTES = 2**20
+
+
+def _abs_derivative_sums(grid, ax, i, n):
+    """Sum over the level's grid (its first ``n`` axes) of |d o / d l_i| at each output
+    element, NaNs (failed runs) left out. The derivatives are taken a block of output elements
+    at a time, their absolute values and NaNs replaced in place, and summed over the whole
+    grid at once, as by ``np.nansum`` (the same sums, bit for bit): numpy's gradient holds
+    temporaries as large as its input, and with a copy at each step a 5-parameter study's main
+    process held four grids' worth, 36 MiB, where it now holds two."""
+    runs = int(np.prod(grid.shape[:n]))
+    flat = grid.reshape(*grid.shape[:n], -1)
+    d = np.empty_like(flat)
+    size = max(1, BLOCK_BYTES // (8 * runs))
+    for k in range(0, flat.shape[-1], size):
+        d[..., k:k + size] = np.gradient(flat[..., k:k + size], ax, axis=i, edge_order=1)
+    np.abs(d, out=d)
+    np.copyto(d, 0.0, where=np.isnan(d))
+    return d.sum(axis=tuple(range(n))).reshape(grid.shape[n:])
+
+
+def _paper(res, g, m, method):
+    shape = res.output_shape
     jw = np.arange(1, m + 1).reshape(-1, *([1] * len(shape)))
-    k = {n: (jw * g[n]).sum(axis=0) / m for n in names}
-    rho_levels = _ratios_per_level(g, names, m)
-    method = "paper_unit_free" if unit_free else "paper"
+    k = {n: (jw * g[n]).sum(axis=0) / m for n in res.names}
+    rho_levels = _ratios_per_level(g, res.names, m)
     return Influence(method, res.mu, _ratio(k), rho_levels, g, k=k)

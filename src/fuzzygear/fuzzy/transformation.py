@@ -176,16 +176,15 @@ class TransformationResult:
         """Influence measures: ``"hanss"`` (degrees of influence, normalised), ``"paper"``
         (Eqs 7-9 of the reference paper, whose derivatives carry the parameters' units) or
         ``"paper_unit_free"`` (the same with derivatives per interval width: unit-free)."""
-        from functools import partial
+        from .influence import hanss_influence, paper_influences
 
-        from .influence import hanss_influence, paper_influence
-
-        funcs = {"hanss": hanss_influence, "paper": paper_influence,
-                 "paper_unit_free": partial(paper_influence, unit_free=True)}
-        if method not in funcs:
-            raise ValueError(f"influence method must be one of {sorted(funcs)}, got {method!r}")
+        methods = ("hanss", "paper", "paper_unit_free")
+        if method not in methods:
+            raise ValueError(f"influence method must be one of {sorted(methods)}, got "
+                             f"{method!r}")
         if method not in self._influence:  # the result is immutable: compute each once
-            self._influence[method] = funcs[method](self)
+            self._influence.update({"hanss": hanss_influence(self)} if method == "hanss"
+                                   else paper_influences(self))
         return self._influence[method]
 
 
