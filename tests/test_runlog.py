@@ -180,3 +180,29 @@ def test_close_later_checkpoints_into_the_file_from_another_thread(tmp_path, mon
     back.close()
     assert ok.all() and not failures and missing.size == 0
     np.testing.assert_array_equal(curves, np.repeat(np.arange(200.0)[:, None], 64, axis=1))
+
+
+@pytest.mark.parametrize("collide", [False, True])
+def test_fill_puts_every_curve_on_its_own_rows_even_when_key_hashes_collide(
+        tmp_path, monkeypatch, collide):
+    """``fill`` finds rows by their keys' hashes and confirms each by the whole key: with a hash
+    that sends every key to one of three values, each row still gets its own curve, a logged
+    point that is no row's is left out, a repeated point fills each of its rows, and the rows
+    not logged are missing."""
+    from fuzzygear.study import runlog
+
+    if collide:
+        monkeypatch.setattr(runlog, "_hash", lambda key: len(key) % 3)
+    log = runlog.RunLog(tmp_path / "runlog.sqlite", "fp")
+    logged = np.array([[0.1 * i, -1.0 * i] for i in range(40)])
+    log.record(["a", "b"], logged, [(True, np.full(8, float(i)), 0.0, "h") for i in range(40)])
+    log.record(["a", "b"], np.array([[9.5, 9.5]]), [(False, "diverged", 0.0, "h")])
+    # asked for in another order, with a repeat, a failure and two points never run
+    order = [7, 3, 3, 39, 0]
+    points = np.vstack([logged[order], [[9.5, 9.5], [5.0, 5.0], [0.1, 0.0]]])
+    curves, ok, failures, missing = log.fill(["a", "b"], points)
+    log.close()
+    assert ok.tolist() == [True] * 5 + [False] * 3
+    np.testing.assert_array_equal(curves[:5], np.repeat(np.array(order, float)[:, None], 8, 1))
+    assert failures == [(5, "diverged")]
+    assert missing.tolist() == [6, 7]

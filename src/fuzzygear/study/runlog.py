@@ -94,6 +94,35 @@ def iter_keys(names, points):
         yield from enumerate(run_keys(names, points[start:start + 4096]), start)
 
 
+_hash = hash  # of a run key, by which ``_KeyIndex`` finds rows (a test forces collisions)
+
+
+class _KeyIndex:
+    """The rows of ``points`` by run key, without holding the keys (a dict of a 5-parameter
+    study's 99,385 keys held 27 MiB): each row's key hash, sorted. A row found by a key's hash
+    is confirmed by building that row's key and comparing the two whole, so neither a hash
+    collision nor a logged key that is no row's ever puts a stored curve on another row."""
+
+    def __init__(self, names, points):
+        self.names, self.points = names, points
+        h = np.fromiter((_hash(k) for _, k in iter_keys(names, points)), np.int64,
+                        len(points))
+        self.order = np.argsort(h, kind="stable")
+        self.hashes = h[self.order]
+
+    def rows(self, keys):
+        """(positions in ``keys``, rows of ``points``): every row whose key is one of
+        ``keys`` (each row of a repeated point)."""
+        h = np.fromiter((_hash(k) for k in keys), np.int64, len(keys))
+        lo = np.searchsorted(self.hashes, h, "left")
+        n = np.searchsorted(self.hashes, h, "right") - lo
+        at = np.repeat(np.arange(len(keys)), n)  # a key's position, once a candidate row
+        rows = self.order[np.repeat(lo - np.cumsum(n) + n, n) + np.arange(at.size)]
+        same = np.array([k == keys[a] for k, a in zip(run_keys(self.names, self.points[rows]),
+                                                      at.tolist(), strict=True)], bool)
+        return at[same].tolist(), rows[same].tolist()
+
+
 class RunLog:
     """The run log at ``path``, bound to a study fingerprint."""
 
@@ -216,18 +245,16 @@ class RunLog:
         """The outputs of the evaluations at the rows of ``points``, streamed into one array:
         (outputs (n, *shape), ok (n,), failures [(row index, error)], missing row indices).
         No run is held twice: the stored curves are copied into their rows a block at a time
-        as they are read."""
-        index = {key: i for i, key in iter_keys(names, points)}
+        as they are read, and the rows are found by their keys' hashes (``_KeyIndex``)."""
+        index = _KeyIndex(names, points)
         outputs = ok = None
         failures, seen = [], np.zeros(len(points), bool)
         fits = {}  # shape text -> whether it is the first curve's shape
         cur = self.db.execute("SELECT key, status, output, shape, error FROM runs")
         while rows := cur.fetchmany(1024):
             got, blobs = [], []
-            for key, status, blob, shape, err in rows:
-                i = index.get(key)
-                if i is None:
-                    continue
+            for a, i in zip(*index.rows([r[0] for r in rows]), strict=True):
+                _, status, blob, shape, err = rows[a]
                 seen[i] = True
                 if status != "ok":
                     failures.append((i, err))
