@@ -206,10 +206,18 @@ class RunLog:
         closer.start()
         return closer
 
-    def finished(self) -> dict:
-        """{key: (status, attempts)} of every logged evaluation."""
-        return {k: (s, a) for k, s, a in
-                self.db.execute("SELECT key, status, attempts FROM runs")}
+    def unsettled(self, names, points, max_attempts: int) -> np.ndarray:
+        """Indices of the rows of ``points`` still to run: not in the log, or failed fewer than
+        ``max_attempts`` times. The logged rows are found as ``fill`` finds them
+        (``_KeyIndex``), no key held; in a new log, every row, without building their keys."""
+        if self.db.execute("SELECT 1 FROM runs LIMIT 1").fetchone() is None:
+            return np.arange(len(points))
+        index, settled = _KeyIndex(names, points), np.zeros(len(points), bool)
+        cur = self.db.execute("SELECT key FROM runs WHERE status='ok' OR attempts >= ?",
+                              (max_attempts,))
+        while rows := cur.fetchmany(4096):
+            settled[index.rows([r[0] for r in rows])[1]] = True
+        return np.flatnonzero(~settled)
 
     def record(self, names, rows, results):
         """Log one batch of (ok, value or error, wall seconds, host) results, committed at

@@ -18,7 +18,7 @@ from .execution import die_with_parent
 from .lock import folder_lock
 from .model import SteModel
 from .progress import Progress
-from .runlog import RunLog, iter_keys
+from .runlog import RunLog
 
 
 @dataclass
@@ -47,16 +47,7 @@ MAX_ATTEMPTS = 2  # a failed evaluation is retried once
 
 def _todo(plan, log, max_attempts=MAX_ATTEMPTS, points=None):
     """Indices of the rows of ``points`` (default: the plan's) the log lacks or may retry."""
-    done = log.finished()
-    rows = plan.points if points is None else points
-    if not done:  # a new study: every row, without building their keys
-        return np.arange(len(rows))
-    todo = []
-    for i, key in iter_keys(plan.names, rows):
-        st = done.get(key)
-        if st is None or (st[0] == "failed" and st[1] < max_attempts):
-            todo.append(i)
-    return np.array(todo, dtype=int)
+    return log.unsettled(plan.names, plan.points if points is None else points, max_attempts)
 
 
 @contextlib.contextmanager
