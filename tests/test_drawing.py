@@ -86,12 +86,13 @@ def test_a_large_study_writes_its_outputs_from_forked_processes(tmp_path):
 
     cfg = small_study(tmp_path, levels=1, points=2)
     words = _fresh_process(
+        "from fuzzygear import drawing\n"
         "from fuzzygear.study import runner\n"
         "from fuzzygear.study.config import load_study\n"
         "from tests.test_drawing import _dask_blocked\n"
         f"runner.run_study(load_study({str(cfg)!r}), {str(tmp_path / 'out')!r})\n"
         "print('xarray' in sys.modules, 'matplotlib' in sys.modules,\n"
-        "      all(runner._forked({k: (_dask_blocked, ()) for k in 'ab'}).values()))\n")
+        "      all(drawing.forked({k: (_dask_blocked, ()) for k in 'ab'}).values()))\n")
     assert words[-3:] == ["False", "False", "True"]
     assert (tmp_path / "out" / "study.nc").stat().st_size > 1000
     assert all((tmp_path / "out" / name).stat().st_size > 1000 for name in FIGURES.values())

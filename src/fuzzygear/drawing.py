@@ -78,27 +78,51 @@ def keep_dask_out():
         sys.modules.setdefault("dask", None)
 
 
-_TASKS = None
-
-
 def _fan_out(tasks, n):
-    global _TASKS
     if n < 2 or len(tasks) < 2:
         return [fn(*args) for fn, args in tasks]
+    # the first task to a forked process, the rest here as it runs
+    with forking({0: tasks[0]}) as first:
+        rest = [fn(*args) for fn, args in tasks[1:]]
+        return [first[0].result(), *rest]
+
+
+def forked(tasks):
+    """{key: fn(*args)} of ``tasks`` {key: (fn, args)}, run in their order by as many processes
+    forked from this one as there are cores (``forking``), or here, on one core."""
+    if min(len(tasks), os.cpu_count() or 1) < 2 or "fork" not in mp.get_all_start_methods():
+        return {k: fn(*args) for k, (fn, args) in tasks.items()}
+    with forking(tasks) as futures:
+        return {k: f.result() for k, f in futures.items()}
+
+
+@contextmanager
+def forking(tasks):
+    """{key: future} of ``tasks`` {key: (fn, args)}, submitted in their order to processes
+    forked from this one, one a task up to the number of cores; the processes read the tasks'
+    data from the memory they fork with (passed as task arguments, every run's curves would be
+    pickled once per task), die with it and keep dask out. Leaving the block waits for them."""
+    global _FORKED
+    _FORKED = tasks
+    try:
+        with ProcessPoolExecutor(min(len(tasks), os.cpu_count() or 1),
+                                 mp_context=mp.get_context("fork"),
+                                 initializer=_forked_ready) as ex:
+            yield {k: ex.submit(_forked_task, k) for k in tasks}
+    finally:
+        _FORKED = None
+
+
+_FORKED = None
+
+
+def _forked_ready():
     from .study.execution import die_with_parent
 
-    _TASKS = tasks  # the forked processes read them from the memory they fork with
-    try:
-        with ProcessPoolExecutor(n - 1, mp_context=mp.get_context("fork"),
-                                 initializer=die_with_parent) as pool:
-            # the first task to the forked process, the rest here as it runs
-            first = pool.submit(_task, 0)
-            rest = [fn(*args) for fn, args in tasks[1:]]
-            return [first.result(), *rest]
-    finally:
-        _TASKS = None
+    die_with_parent()
+    keep_dask_out()
 
 
-def _task(i):
-    fn, args = _TASKS[i]
+def _forked_task(key):
+    fn, args = _FORKED[key]
     return fn(*args)

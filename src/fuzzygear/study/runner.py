@@ -14,7 +14,6 @@ from ..fuzzy import plan_transformation
 from ..fuzzy.adaptive import refine
 from ..fuzzy.transformation import evaluate, retransform
 from .config import StudyConfig
-from .execution import die_with_parent
 from .lock import folder_lock
 from .model import SteModel
 from .progress import Progress
@@ -272,7 +271,7 @@ def _drawn(drawer, outcome, cfg, out):
     runs Fig 5 draws (at most 400 a level), and a process forked from this one, which reads
     them in place, writes the dataset."""
     from ..cycle import runs_by_level
-    from ..drawing import run_all
+    from ..drawing import forking, run_all
 
     figures, writer = drawer
     _influences(outcome)
@@ -280,7 +279,7 @@ def _drawn(drawer, outcome, cfg, out):
     large = res.outputs.nbytes > HAND_OVER
     task = (_dataset, (outcome, cfg, out / "study.nc"))
     if large:
-        writing = _forking({"dataset": task})
+        writing = forking({"dataset": task})
     else:
         writing = contextlib.nullcontext({"dataset": writer.submit(task[0], *task[1])})
     with writing as dataset:
@@ -302,14 +301,17 @@ def _influences(outcome):
 
 
 def _write_forked(outcome, cfg, out):
-    """The dataset and Figs 5-8 by processes forked from this one (``_forked``), which read the
-    curves in place: the dataset's first, then the slowest figure's. This process imports
-    neither xarray nor matplotlib (writing the dataset itself took it 2.4 s of a 5-parameter
-    study here, about 1 s of which importing dask and distributed for no dask array)."""
+    """The dataset and Figs 5-8 by processes forked from this one (``drawing.forked``), which
+    read the curves in place: the dataset's first, then the slowest figure's. This process
+    imports neither xarray nor matplotlib (writing the dataset itself took it 2.4 s of a
+    5-parameter study here, about 1 s of which importing dask and distributed for no dask
+    array)."""
+    from ..drawing import forked
+
     _influences(outcome)
     tasks = {"dataset": (_dataset, (outcome, cfg, out / "study.nc"))}
     tasks.update((k, (_draw, a)) for k, a in _figure_args(outcome, cfg, out).items())
-    return _forked(tasks)
+    return forked(tasks)
 
 
 def _dataset(outcome, cfg, path):
@@ -343,51 +345,3 @@ def _figure_args(outcome, cfg, out, res=None, runs=None):
     return {k: (k, res, outcome.cycle_ratio, tuple(cfg.study.membership_at), outcome.fem,
                 out / FIGURES[k], q, runs if k == "runs" else None)
             for k in sorted(FIGURES, key=lambda k: k != "influence_levels")}
-
-
-def _forked(tasks):
-    """{key: fn(*args)} of ``tasks`` {key: (fn, args)}, run in their order by as many processes
-    forked from this one as there are cores (``_forking``), or here, on one core."""
-    import multiprocessing as mp
-    import os
-
-    if min(len(tasks), os.cpu_count() or 1) < 2 or "fork" not in mp.get_all_start_methods():
-        return {k: fn(*args) for k, (fn, args) in tasks.items()}
-    with _forking(tasks) as futures:
-        return {k: f.result() for k, f in futures.items()}
-
-
-@contextlib.contextmanager
-def _forking(tasks):
-    """{key: future} of ``tasks`` {key: (fn, args)}, submitted in their order to processes
-    forked from this one, one a task up to the number of cores; the processes read the tasks'
-    data from the memory they fork with (passed as task arguments, every run's curves would be
-    pickled once per task). Leaving the block waits for them."""
-    import multiprocessing as mp
-    import os
-    from concurrent.futures import ProcessPoolExecutor
-
-    global _FORKED
-    _FORKED = tasks
-    try:
-        with ProcessPoolExecutor(min(len(tasks), os.cpu_count() or 1),
-                                 mp_context=mp.get_context("fork"),
-                                 initializer=_forked_ready) as ex:
-            yield {k: ex.submit(_forked_task, k) for k in tasks}
-    finally:
-        _FORKED = None
-
-
-_FORKED = None
-
-
-def _forked_ready():
-    from ..drawing import keep_dask_out
-
-    die_with_parent()
-    keep_dask_out()
-
-
-def _forked_task(key):
-    fn, args = _FORKED[key]
-    return fn(*args)
