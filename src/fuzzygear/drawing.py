@@ -4,7 +4,8 @@ Importing matplotlib and xarray costs more than a small study's model runs (0.6 
 here). A command forks this process before it loads the model's kernels, so that on a machine
 with a second core both happen at once; the outputs are then drawn and written from the
 results handed to it (pickled: it started before they existed), by itself and by processes it
-forks, which inherit its imports.
+forks, which inherit its imports. ``forking`` is that fork, with the tasks read from the memory
+the processes fork with: a large study's own process forks its outputs' writers with it too.
 """
 
 import multiprocessing as mp
