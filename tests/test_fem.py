@@ -75,6 +75,24 @@ def test_mirror_image_positions_agree(two_positions):
     assert fb[::-1] == pytest.approx(fa, rel=0.01)
 
 
+def test_load_steps_that_all_overshoot_still_bracket(two_positions, fe_case, tmp_path):
+    """fem.step_factors whose rotations all carry more than the torque: steps are added until
+    two straddle it, and the STE is the one the default steps give."""
+    from fuzzygear.config import fem_settings, validate
+    from fuzzygear.fem.reference import solve_position
+
+    model, (good, _) = two_positions
+    data = fe_case.model_dump()
+    data["fem"]["step_factors"] = [4.0, 5.0]
+    settings, material = fem_settings(validate(type(fe_case), data))
+    res = solve_position(model, material, settings, good["cycle_ratio"], tmp_path / "p")
+    lo, hi = res["bracket"]["moments"]
+    assert lo <= res["target_moment"] <= hi and res["bracket"]["rounds"] > 1
+    assert min(res["moments"]) < res["target_moment"]  # a step below the torque was added
+    assert all(f >= 0 for f in res["pair_force_N"])
+    assert res["ste_um"] == pytest.approx(good["ste_um"], rel=1e-3)
+
+
 def test_pair_forces_carry_the_load_on_the_line_of_action(two_positions):
     model, results = two_positions
     pair = model.pair

@@ -3,8 +3,9 @@
 At each mesh position c the driver is placed at its angle and the driven gear at the rigid
 touching angle (TE = 0, teeth thinned by the backlash); the driver's hub is held and the driven
 gear's hub turned rigidly about its centre by a few prescribed angles (static steps, no NLGEOM,
-frictionless penalty contact). The held hub's reaction moment gives the torque of each step; the
-angle that transmits the config's torque, interpolated between the steps, gives
+frictionless penalty contact). The held hub's reaction moment gives the torque of each step;
+steps are added until two of them straddle the config's torque (``bracket``), and the angle
+that transmits it, interpolated between those two (never extrapolated), gives
 ``STE = rb2 * beta``; each tooth pair's normal force (CalculiX's total contact force of the
 pair, interpolated the same way) gives the load sharing, and its point of application where on
 the line of action the pair touches. Each position keeps its deck, log and results in its own
@@ -21,8 +22,10 @@ from pathlib import Path
 
 import numpy as np
 
+from ..atomic import write_text
 from ..errors import InputError
 from ..model import MubocoPR, static_ste
+from . import bracket
 from .deck import Material, rotation_steps, write_deck
 from .mesh import MeshSizes, gear_pair_mesh, modified_sides
 from .run import hub_moment, read_contact_forces, read_reactions, run_ccx
@@ -33,9 +36,8 @@ RESULT_FORMAT = 2  # result.json layout; older results are recomputed
 @dataclass(frozen=True)
 class FemSettings:
     """bore_radius : hub radius of both gears, or (driver, driven), mm; penalty : contact
-    slope, MPa/mm; step_factors : prescribed rotations as multiples of the MUBOCO-PR estimate
-    (they must bracket the target torque: the FE pair is more compliant than the paper's
-    model)."""
+    slope, MPa/mm; step_factors : the first prescribed rotations as multiples of the MUBOCO-PR
+    estimate (more are added until two bracket the target torque: ``bracket``)."""
 
     bore_radius: float = 20.0
     sizes: MeshSizes = field(default_factory=MeshSizes)
@@ -76,47 +78,78 @@ def position_layout(model: MubocoPR, c):
 
 
 def solve_position(model: MubocoPR, material: Material, settings: FemSettings, c, folder):
-    """FE transmission error at cycle ratio ``c``; results are kept in ``folder``."""
+    """FE transmission error at cycle ratio ``c``; results are kept in ``folder``.
+
+    The driven hub is turned by ``settings.step_factors`` times MUBOCO-PR's estimate, then by
+    more rotations until two steps' moments straddle the target (``bracket``); the STE and the
+    pair forces are interpolated between those two, never extrapolated. Raises RuntimeError,
+    naming the position, where ``bracket.MAX_ROUNDS`` CalculiX runs find no bracket.
+    """
     folder = Path(folder)
     done = folder / "result.json"
     key = position_key(model, material, settings, c)
     if done.exists():
         res = json.loads(done.read_text())
-        if res.get("key") == key:
+        if res.get("key") == key and bracket.find(res["betas"], res["moments"],
+                                                  res["target_moment"]) is not None:
             return res  # computed for this gear pair, load, material, mesh and position
     folder.mkdir(parents=True, exist_ok=True)
     p = model.mesh_pair
+    if model.torque == 0:
+        raise InputError("load.torque", "must not be 0 for the FE reference: the rotation that "
+                         "carries it is found from the moments the hub rotations carry")
     bodies, pts, teeth, pitch, ks = position_layout(model, c)
     mesh = gear_pair_mesh(bodies, pts, settings.sizes, settings.bore_radius, pitch, teeth)
-    te_est = static_ste(model, cycle=[c]).te[0]
-    beta0 = te_est / p.gear.base_radius
-    betas = [f * beta0 for f in settings.step_factors]
+    beta0 = static_ste(model, cycle=[c]).te[0] / p.gear.base_radius
+    target = model.torque * p.pinion.base_radius / p.gear.base_radius
+
+    def run(betas, rounds):
+        deck = folder / ("pair.inp" if rounds == 1 else f"pair_{rounds}.inp")
+        return _load_steps(model, material, settings, mesh, teeth, betas, deck)
+
+    br, steps, rounds = bracket.search(run, [f * beta0 for f in settings.step_factors], target)
+    b, m = [st["beta"] for st in steps], [st["moment"] for st in steps]
+    if br is None:
+        raise RuntimeError(
+            f"cycle ratio {c:.4f}: {rounds} CalculiX runs did not bracket the target moment "
+            f"{target:.6g} N mm: hub rotations {', '.join(f'{v:.4g}' for v in b)} rad carried "
+            f"{', '.join(f'{v:.6g}' for v in m)} N mm (fem.step_factors)")
+    lo, hi = steps[br.lo], steps[br.hi]
+    w = br.weight  # linear in the rotation, as the torque is between two closed steps
+    pair_force = [(1 - w) * fi + w * fj
+                  for fi, fj in zip(lo["forces"], hi["forces"], strict=True)]
+    total = sum(pair_force)
+    res = {"cycle_ratio": float(c), "ste_um": p.gear.base_radius * br.beta * 1e3,
+           "betas": b, "moments": m, "target_moment": target,
+           "bracket": {"betas": [lo["beta"], hi["beta"]],
+                       "moments": [lo["moment"], hi["moment"]], "weight": w,
+                       "rounds": rounds},
+           "hub_reaction_N": [st["resultant"] for st in steps], "pairs": ks,
+           "pair_force_N": pair_force, "pair_force_steps_N": [st["forces"] for st in steps],
+           "pair_point_mm": hi["points"],
+           "pairs_in_contact": int(sum(f > 0.01 * total for f in pair_force)),
+           "nodes": mesh.n_nodes, "elements": mesh.n_elements,
+           "settings": asdict(settings), "key": key}
+    write_text(done, json.dumps(res, indent=1))
+    return res
+
+
+def _load_steps(model, material, settings, mesh, teeth, betas, deck):
+    """One CalculiX run of the hub rotations ``betas`` (rad): per step its rotation, the held
+    hub's moment (N mm), its reaction resultant (N), each pair's contact force (N) and point."""
+    p = model.mesh_pair
     b = min(p.pinion.face_width, p.gear.face_width)
-    steps = rotation_steps(mesh, "GEAR", (p.centre_distance, 0.0), betas)
-    deck = write_deck(folder / "pair.inp", mesh, material, b, steps,
-                      list(zip(*teeth, strict=True)), settings.penalty)
+    disp = rotation_steps(mesh, "GEAR", (p.centre_distance, 0.0), betas)
+    write_deck(deck, mesh, material, b, disp, list(zip(*teeth, strict=True)), settings.penalty)
     dat = run_ccx(deck, settings.threads)
     reactions = read_reactions(dat)
     if len(reactions) != len(betas):
         raise RuntimeError(f"{dat}: {len(reactions)} result steps for {len(betas)} load steps")
-    moments = [hub_moment(r, mesh.nodes, (0.0, 0.0)) for r in reactions]
     forces, points = _pair_forces(read_contact_forces(dat), teeth[0])
-    resultants = [np.sum(np.array(list(r.values())), axis=0).tolist() for r in reactions]
-    target = model.torque * p.pinion.base_radius / p.gear.base_radius
-    beta, (i, j) = interpolate_angle(betas, moments, target)
-    w = (beta - betas[i]) / (betas[j] - betas[i])  # linear in the rotation, as the torque
-    pair_force = [(1 - w) * fi + w * fj for fi, fj in zip(forces[i], forces[j], strict=True)]
-    total = sum(pair_force)
-    res = {"cycle_ratio": float(c), "ste_um": p.gear.base_radius * beta * 1e3,
-           "betas": betas, "moments": moments, "target_moment": target,
-           "hub_reaction_N": resultants, "pairs": ks,
-           "pair_force_N": pair_force, "pair_force_steps_N": forces,
-           "pair_point_mm": points[j],
-           "pairs_in_contact": int(sum(f > 0.01 * total for f in pair_force)),
-           "nodes": mesh.n_nodes, "elements": mesh.n_elements,
-           "settings": asdict(settings), "key": key}
-    done.write_text(json.dumps(res, indent=1))
-    return res
+    return [{"beta": float(beta), "moment": hub_moment(r, mesh.nodes, (0.0, 0.0)),
+             "resultant": np.sum(np.array(list(r.values())), axis=0).tolist(),
+             "forces": f, "points": pt}
+            for beta, r, f, pt in zip(betas, reactions, forces, points, strict=True)]
 
 
 def check_fem_flanks(model: MubocoPR):
@@ -149,16 +182,6 @@ def _pair_forces(steps, teeth):
         points.append([st[f"PINION_T{k}"][1] if f > 0 else None
                        for k, f in zip(teeth, fs, strict=True)])
     return forces, points
-
-
-def interpolate_angle(betas, moments, target):
-    """Rotation that transmits ``target``, linear between the two steps nearest to it (the
-    pair is linear once the contacts are closed, so this extrapolates safely a little); returns
-    it and the indices of those two steps."""
-    b, m = np.asarray(betas, float), np.asarray(moments, float)
-    i, j = (int(k) for k in np.argsort(np.abs(m - target))[:2])
-    slope = (b[j] - b[i]) / (m[j] - m[i])
-    return float(b[i] + slope * (target - m[i])), (i, j)
 
 
 def _job(args):
