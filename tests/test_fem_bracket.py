@@ -61,6 +61,26 @@ def test_a_narrow_bracket_takes_one_run_and_a_wide_one_is_narrowed():
     assert 1 < rounds <= 1 + bracket.NARROWINGS and br.width <= bracket.WIDE
 
 
+def test_a_contact_closing_inside_the_bracket_is_narrowed_out():
+    """A tip corner that closes just past the target rotation puts a kink in the moment; the
+    chord of a bracket across it would miss the rotation, so the bracket is narrowed until its
+    ends have the same pairs in contact, or to TIGHT."""
+    k, kink, extra = 1e9, 1.02e-4, 0.6  # the corner adds 60 % stiffness from 1.02e-4 rad
+
+    def run(bs, _):
+        return [{"beta": b, "moment": k * b + extra * k * max(b - kink, 0.0),
+                 "contacts": (0, 1) if b > kink else (0,)} for b in bs]
+
+    target = k * 1e-4  # carried at 1e-4 rad, just before the corner closes
+    br, steps, rounds = bracket.search(run, [0.9e-4, 1.3e-4], target)
+    assert br.width <= bracket.TIGHT or steps[br.lo]["contacts"] == steps[br.hi]["contacts"]
+    assert br.beta == pytest.approx(1e-4, rel=2e-3)
+    # without the contacts, the first bracket (0.4 of the rotation) would have been kept
+    plain = bracket.find([0.9e-4, 1.3e-4], [run([b], 0)[0]["moment"] for b in (0.9e-4, 1.3e-4)],
+                         target)
+    assert abs(plain.beta - 1e-4) > 0.01e-4
+
+
 def test_steps_that_never_reach_the_target_are_refused_not_extrapolated(monkeypatch, tmp_path,
                                                                          paper_case):
     """A position whose moments never straddle the target is an error naming it, and no
@@ -70,7 +90,7 @@ def test_steps_that_never_reach_the_target_are_refused_not_extrapolated(monkeypa
 
     def flat(model, material, settings, mesh, teeth, betas, deck):  # a contact that slips off
         return [{"beta": b, "moment": 10.0 * np.tanh(b), "resultant": [0.0, 0.0],
-                 "forces": [1.0, 1.0], "points": [None, None]} for b in betas]
+                 "forces": [1.0, 1.0], "points": [None, None], "contacts": (0, 1)} for b in betas]
 
     class Mesh:
         n_nodes = n_elements = 1
@@ -104,7 +124,8 @@ def test_a_stored_result_that_was_extrapolated_is_recomputed(monkeypatch, tmp_pa
     def linear(model, material, settings, mesh, teeth, betas, deck):
         calls.append(list(betas))
         return [{"beta": b, "moment": 1e5 * b / 2.5e-4, "resultant": [0.0, 0.0],
-                 "forces": [400.0 * b / 2.5e-4, 600.0 * b / 2.5e-4], "points": [None, None]}
+                 "forces": [400.0 * b / 2.5e-4, 600.0 * b / 2.5e-4], "points": [None, None],
+                 "contacts": (0, 1)}
                 for b in betas]
 
     class Mesh:

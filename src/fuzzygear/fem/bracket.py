@@ -8,7 +8,9 @@ the flanks touch), so the secant from zero through the smallest step undershoots
 the secant through the two largest steps overshoots it: one added step brackets a convex curve.
 A bracket wider than ``WIDE`` of the rotation it gives is narrowed by Brent's method: linear
 interpolation across a bracket of 0.6 of the rotation was 0.08 % off the rotation from a bracket
-of 0.03, across one of 1.8 0.47 % (measured on the reference pair at cycle ratio 0).
+of 0.03, across one of 1.8 0.47 % (measured on the reference pair at cycle ratio 0). A contact
+that closes between the bracket's ends (a tip corner meeting its mate as the load rises) puts a
+kink in the moment: such a bracket is narrowed to ``TIGHT``.
 """
 
 from dataclasses import dataclass
@@ -16,9 +18,10 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq
 
-WIDE = 0.4  # largest bracket, as a fraction of the rotation, accepted without narrowing
+WIDE = 0.4  # largest bracket, as a fraction of the rotation, with no contact closing inside
+TIGHT = 0.01  # largest bracket with a contact closing inside it
 MAX_ROUNDS = 4  # CalculiX runs that may be spent finding a bracket: the first steps, 3 more
-NARROWINGS = 2  # and runs that may narrow it once found (Brent's iterations)
+NARROWINGS = 4  # and runs that may narrow it once found (Brent's iterations)
 
 
 @dataclass(frozen=True)
@@ -62,13 +65,29 @@ def next_rotation(betas, moments, target) -> float:
     return s * (b[j] + max(step, 0.05 * b[j]))
 
 
+def settled(br: Bracket | None, steps) -> bool:
+    """Whether the bracket is good enough to interpolate in: narrower than ``TIGHT``, or
+    narrower than ``WIDE`` with the same pairs in contact at both its ends (the moment is then
+    smooth between them; a contact that closes inside the bracket puts a kink in it, and a
+    chord across a kink misses the rotation), or one whose end carries the target exactly."""
+    if br is None:
+        return False
+    same = steps[br.lo].get("contacts") == steps[br.hi].get("contacts")
+    return br.width <= TIGHT or br.weight in (0.0, 1.0) or (br.width <= WIDE and same)
+
+
+class _Settled(Exception):
+    pass
+
+
 def search(run, betas, target):
     """Run load steps until two bracket ``target``: ``run(betas, round)`` runs the rotations
     ``betas`` (rad) and returns one dict a step with at least its ``"beta"`` and ``"moment"``
-    (N mm). Up to ``MAX_ROUNDS`` runs look for a bracket (``next_rotation``); a bracket wider
-    than ``WIDE`` is then narrowed by Brent's method (``scipy.optimize.brentq``), one run a step,
-    at most ``NARROWINGS`` of them. Returns (bracket, the steps sorted by rotation, rounds run);
-    the bracket is None where no run bracketed the target."""
+    (N mm), and optionally ``"contacts"`` (which pairs carry load). Up to ``MAX_ROUNDS`` runs
+    look for a bracket (``next_rotation``); one that is not ``settled`` is then narrowed by
+    Brent's method (``scipy.optimize.brentq``), one run a step, at most ``NARROWINGS`` of them.
+    Returns (bracket, the steps sorted by rotation, rounds run); the bracket is None where no
+    run bracketed the target."""
     steps = []
 
     def add(new):
@@ -82,17 +101,21 @@ def search(run, betas, target):
     while br is None and len(rounds) < MAX_ROUNDS:
         br = add([next_rotation([st["beta"] for st in steps], [st["moment"] for st in steps],
                                 target)])
-    if br is not None and br.width > WIDE and br.weight not in (0.0, 1.0):
+    if br is not None and not settled(br, steps):
         known = {st["beta"]: st["moment"] for st in steps}
 
         def excess(beta):  # what a rotation carries beyond the target; each new one a run
             if beta not in known:
-                add([beta])
+                if settled(add([beta]), steps):
+                    raise _Settled
                 known.update((st["beta"], st["moment"]) for st in steps)
             return known[beta] - target
 
         lo, hi = steps[br.lo]["beta"], steps[br.hi]["beta"]
-        brentq(excess, lo, hi, xtol=1e-9 * abs(br.beta), rtol=WIDE, maxiter=NARROWINGS,
-               full_output=True, disp=False)
+        try:
+            brentq(excess, lo, hi, xtol=1e-9 * abs(br.beta), rtol=TIGHT, maxiter=NARROWINGS,
+                   full_output=True, disp=False)
+        except _Settled:
+            pass
         br = find([st["beta"] for st in steps], [st["moment"] for st in steps], target)
     return br, steps, len(rounds)

@@ -90,8 +90,7 @@ def solve_position(model: MubocoPR, material: Material, settings: FemSettings, c
     key = position_key(model, material, settings, c)
     if done.exists():
         res = json.loads(done.read_text())
-        if res.get("key") == key and bracket.find(res["betas"], res["moments"],
-                                                  res["target_moment"]) is not None:
+        if res.get("key") == key and _settled(res):
             return res  # computed for this gear pair, load, material, mesh and position
     folder.mkdir(parents=True, exist_ok=True)
     p = model.mesh_pair
@@ -123,7 +122,7 @@ def solve_position(model: MubocoPR, material: Material, settings: FemSettings, c
            "betas": b, "moments": m, "target_moment": target,
            "bracket": {"betas": [lo["beta"], hi["beta"]],
                        "moments": [lo["moment"], hi["moment"]], "weight": w,
-                       "rounds": rounds},
+                       "contacts": [lo["contacts"], hi["contacts"]], "rounds": rounds},
            "hub_reaction_N": [st["resultant"] for st in steps], "pairs": ks,
            "pair_force_N": pair_force, "pair_force_steps_N": [st["forces"] for st in steps],
            "pair_point_mm": hi["points"],
@@ -148,8 +147,26 @@ def _load_steps(model, material, settings, mesh, teeth, betas, deck):
     forces, points = _pair_forces(read_contact_forces(dat), teeth[0])
     return [{"beta": float(beta), "moment": hub_moment(r, mesh.nodes, (0.0, 0.0)),
              "resultant": np.sum(np.array(list(r.values())), axis=0).tolist(),
-             "forces": f, "points": pt}
+             "forces": f, "points": pt, "contacts": _loaded(f)}
             for beta, r, f, pt in zip(betas, reactions, forces, points, strict=True)]
+
+
+def _settled(res) -> bool:
+    """Whether a stored result's steps bracket its target as ``bracket.settled`` asks (one of
+    an earlier version may have extrapolated, or interpolated across a contact closing)."""
+    if "pair_force_steps_N" not in res:
+        return False
+    steps = [{"beta": b, "moment": m, "contacts": _loaded(f)}
+             for b, m, f in zip(res["betas"], res["moments"], res["pair_force_steps_N"],
+                                strict=True)]
+    br = bracket.find(res["betas"], res["moments"], res["target_moment"])
+    return bracket.settled(br, steps)
+
+
+def _loaded(forces):
+    """The pairs that carry load (more than 0.1 % of the total)."""
+    total = sum(forces)
+    return tuple(i for i, f in enumerate(forces) if f > 1e-3 * total)
 
 
 def check_fem_flanks(model: MubocoPR):
