@@ -59,7 +59,7 @@ def _nothing():
 def _ready(modules):
     import importlib
 
-    from .study.execution import die_with_parent
+    from .processes import die_with_parent
 
     die_with_parent()
     keep_dask_out()
@@ -118,7 +118,7 @@ _FORKED = None
 
 
 def _forked_ready():
-    from .study.execution import die_with_parent
+    from .processes import die_with_parent
 
     die_with_parent()
     keep_dask_out()

@@ -8,28 +8,7 @@ import os
 from contextlib import contextmanager
 
 from ..errors import InputError
-
-
-def ignore_interrupt():
-    """In a worker: Ctrl-C goes to the whole foreground process group, and the study (the
-    parent) handles it; a worker that took it would print a traceback and lose its chunk."""
-    import signal
-
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-
-
-def die_with_parent():
-    """A helper process (figures, outputs) must not outlive a killed study (Linux; elsewhere a
-    no-op), and leaves Ctrl-C to the study."""
-    ignore_interrupt()
-    try:
-        import ctypes
-        import signal
-
-        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
-    except (OSError, AttributeError):
-        pass
-
+from ..processes import ignore_interrupt
 
 MODEL = "fuzzygear.study.model"  # what a study's workers import before their first task
 
