@@ -8,7 +8,7 @@ from fuzzygear.model import static_ste
 from fuzzygear.model.contact import NINFO, flank_contact
 from fuzzygear.model.statics import static_ste_batch
 from fuzzygear.model.system import geometry_vector
-from fuzzygear.params import pitch_point_lever_arms
+from fuzzygear.stiffness import pitch_point_lever_arms
 
 MID_DOUBLE, MID_SINGLE = 0.38, 0.8773  # c = eps/2 is the pitch point of the identical pair
 

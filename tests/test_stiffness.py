@@ -79,7 +79,7 @@ def test_k_phi_gives_the_mean_compliance_of_the_teeth():
 def test_single_pair_stiffness_near_iso_6336():
     """At the pitch point the single-pair stiffness per face width is of the size ISO 6336-1's
     c' gives for this pair (method B, about 12-14 N/(mm um) for these teeth)."""
-    from fuzzygear.params import modal_parameters
+    from fuzzygear.stiffness import modal_parameters
 
     case = load_case(PAPER)
     pair = build_pair(case.geometry)

@@ -98,8 +98,8 @@ def params(config: Annotated[Path, typer.Argument(help="case TOML file")]):
 
 
 def _params(config):
+    from .analysis.params import modal_table
     from .config import build_model, load_case
-    from .params import modal_table
     from .terminal import Column, show_table
 
     case = load_case(config)
