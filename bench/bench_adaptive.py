@@ -20,8 +20,8 @@ from pathlib import Path
 import numpy as np
 from bench_study import EXTRA as FOUR  # the 4-parameter study's two added parameters
 
+from fuzzygear.case.study import load_study
 from fuzzygear.fuzzy import transformation_method
-from fuzzygear.study.config import load_study
 from fuzzygear.study.model import SteModel
 
 HERE = Path(__file__).resolve().parent

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from fuzzygear.config import build_model, dynamic_settings, load_case
+from fuzzygear.case import build_model, dynamic_settings, load_case
 from fuzzygear.model import static_ste
 from fuzzygear.model.dynamics import simulate
 

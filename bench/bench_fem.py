@@ -10,7 +10,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from fuzzygear.config import build_model, fem_settings, load_case
+from fuzzygear.case import build_model, fem_settings, load_case
 
 PAPER = Path(__file__).resolve().parents[1] / "examples" / "paper.toml"
 

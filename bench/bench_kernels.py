@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-from fuzzygear.config import build_model, load_case
+from fuzzygear.case import build_model, load_case
 from fuzzygear.model import statics
 
 PAPER = Path(__file__).resolve().parents[1] / "examples" / "paper.toml"

@@ -15,7 +15,7 @@ from pathlib import Path
 
 os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 
-from fuzzygear.config import CaseConfig, build_model, load_case, validate  # noqa: E402
+from fuzzygear.case import CaseConfig, build_model, load_case, validate  # noqa: E402
 from fuzzygear.model import static_ste  # noqa: E402
 
 PAPER = Path(__file__).resolve().parents[1] / "examples" / "paper.toml"

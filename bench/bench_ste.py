@@ -18,7 +18,7 @@ os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 
 import numpy as np  # noqa: E402
 
-from fuzzygear.config import build_model, load_case  # noqa: E402
+from fuzzygear.case import build_model, load_case  # noqa: E402
 from fuzzygear.model import static_ste, static_ste_batch  # noqa: E402
 from fuzzygear.model.aot import kernel  # noqa: E402
 

@@ -11,7 +11,7 @@ Needs CalculiX (`ccx`, Debian package calculix-ccx) and gmsh (`pip install gmsh`
 import sys
 from pathlib import Path
 
-from fuzzygear.config import build_model, fem_settings, load_case
+from fuzzygear.case import build_model, fem_settings, load_case
 from fuzzygear.fem.reference import solve_position
 from fuzzygear.model import static_ste
 

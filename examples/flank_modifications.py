@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from fuzzygear import plots
-from fuzzygear.config import build_model, load_case
+from fuzzygear.case import build_model, load_case
 from fuzzygear.geometry.tolerance import iso1328_tolerances, pitch_deviations_within
 from fuzzygear.harris import harris_map, plot_harris
 from fuzzygear.model import static_ste

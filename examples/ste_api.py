@@ -10,7 +10,7 @@ import sys
 from pathlib import Path
 
 from fuzzygear import plots
-from fuzzygear.config import build_model, load_case
+from fuzzygear.case import build_model, load_case
 from fuzzygear.model import static_ste
 
 HERE = Path(__file__).parent

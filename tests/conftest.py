@@ -8,7 +8,7 @@ PAPER = ROOT / "examples" / "paper.toml"
 
 @pytest.fixture(scope="session")
 def paper_case():
-    from fuzzygear.config import load_case
+    from fuzzygear.case import load_case
 
     return load_case(PAPER)
 
@@ -16,7 +16,7 @@ def paper_case():
 @pytest.fixture(scope="session")
 def model_of(paper_case):
     """model_of({"model.tooth.k_phi": 1e9, ...}) builds the paper case with values replaced."""
-    from fuzzygear.config import build_model
+    from fuzzygear.case import build_model
 
     def make(values=None, **kw):
         case = paper_case.with_values(values or {})

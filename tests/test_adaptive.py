@@ -75,8 +75,8 @@ def counted_bump(**values):
 
 
 def test_an_interrupted_adaptive_study_resumes_without_repeating_runs(tmp_path):
+    from fuzzygear.case.study import load_study
     from fuzzygear.errors import Interrupted
-    from fuzzygear.study.config import load_study
     from fuzzygear.study.runlog import RunLog
     from fuzzygear.study.runner import run_study
 

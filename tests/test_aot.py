@@ -107,7 +107,8 @@ def test_an_ste_curve_needs_no_numba():
     numba (0.35 s) or scipy (which numba's first call imports, 0.3 s)."""
     if not aot.kernel("solve_curve")[1]:
         pytest.skip(NOT_BUILT)
-    code = ("import sys\nfrom fuzzygear.config import load_case, solve_ste\n"
+    code = ("import sys\nfrom fuzzygear.case import load_case\n"
+            "from fuzzygear.solve import solve_ste\n"
             "solve_ste(load_case('examples/paper.toml'), None)\n"
             "print(sorted(m for m in ('numba', 'scipy') if m in sys.modules))")
     env = {k: v for k, v in os.environ.items() if k != "FUZZYGEAR_JIT"}
@@ -120,7 +121,8 @@ def test_an_ste_curve_needs_no_numba():
 def test_fuzzygear_jit_forces_numba_with_the_same_numbers(model_of):
     """``FUZZYGEAR_JIT=1``: a fresh interpreter takes numba's kernel (and so imports numba)
     and gives the paper's curve bit for bit as this one's kernel does."""
-    code = ("import sys\nfrom fuzzygear.config import load_case, solve_ste\n"
+    code = ("import sys\nfrom fuzzygear.case import load_case\n"
+            "from fuzzygear.solve import solve_ste\n"
             "from fuzzygear.model.aot import kernel\n"
             "r = solve_ste(load_case('examples/paper.toml'), None)\n"
             "print(kernel('solve_curve')[1], 'numba' in sys.modules)\n"

@@ -5,7 +5,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from fuzzygear.config import build_model, load_case
+from fuzzygear.case import build_model, load_case
 from fuzzygear.errors import InputError
 from fuzzygear.model import static_ste
 from fuzzygear.model.body import BodyCompliance, annulus_torsional_stiffness
@@ -80,7 +80,7 @@ def test_old_bore_keys_say_where_they_moved(tmp_path):
 def test_dynamics_with_body_compliance_reproduces_statics(paper_case):
     """The rims are bodies of their own: at 0.1 rad/s the dynamic procedure gives the static
     STE with the body twist; a nearly rigid body gives the paper's model."""
-    from fuzzygear.config import dynamic_settings
+    from fuzzygear.case import dynamic_settings
     from fuzzygear.model.dynamics import simulate
 
     rigid = build_model(paper_case)

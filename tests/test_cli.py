@@ -114,7 +114,7 @@ def test_readme_config_table_is_the_schema():
     # README's table is the generated one
     from pathlib import Path
 
-    from fuzzygear.keys import markdown
+    from fuzzygear.case.keys import markdown
 
     text = (Path(__file__).parents[1] / "README.md").read_text()
     block = text.split("<!-- keys:start -->\n")[1].split("\n<!-- keys:end -->")[0]

@@ -88,7 +88,7 @@ def test_a_large_study_writes_its_outputs_from_forked_processes(tmp_path):
     words = _fresh_process(
         "from fuzzygear import drawing\n"
         "from fuzzygear.study import runner\n"
-        "from fuzzygear.study.config import load_study\n"
+        "from fuzzygear.case.study import load_study\n"
         "from tests.test_drawing import _dask_blocked\n"
         f"runner.run_study(load_study({str(cfg)!r}), {str(tmp_path / 'out')!r})\n"
         "print('xarray' in sys.modules, 'matplotlib' in sys.modules,\n"
@@ -109,7 +109,7 @@ def test_outputs_are_written_where_xarray_was_imported_first(tmp_path):
         "import xarray\n"
         "from fuzzygear.cli import app\n"
         "from fuzzygear.study import runner\n"
-        "from fuzzygear.study.config import load_study\n"
+        "from fuzzygear.case.study import load_study\n"
         f"runner.run_study(load_study({str(cfg)!r}), {str(tmp_path / 'forked')!r})\n"
         f"app(['study', {str(cfg)!r}, '--out', {str(tmp_path / 'helpers')!r}, '--quiet'],\n"
         "    standalone_mode=False)\n"

@@ -5,7 +5,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from fuzzygear.config import build_model, dynamic_settings
+from fuzzygear.case import build_model, dynamic_settings
 from fuzzygear.model import static_ste
 from fuzzygear.model.dynamics import (
     DynamicSettings,

@@ -48,7 +48,8 @@ def test_top_level_api_is_lazy_and_documented():
     # `import fuzzygear` loads no model, config or study code; each name loads on first use and
     # is the very object its module defines, with a docstring
     code = ("import sys, fuzzygear; heavy = [m for m in sys.modules if m.startswith("
-            "('fuzzygear.config', 'fuzzygear.model', 'fuzzygear.study', 'numpy'))]; "
+            "('fuzzygear.case', 'fuzzygear.solve', 'fuzzygear.model', 'fuzzygear.study', "
+            "'numpy'))]; "
             "print(heavy); from fuzzygear import static_ste, load_case, run_study; "
             "from fuzzygear.model import static_ste as s2; print(static_ste is s2)")
     p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)

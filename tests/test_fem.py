@@ -26,7 +26,7 @@ def fe_case(paper_case):
 
 @pytest.fixture(scope="module")
 def two_positions(fe_case, tmp_path_factory):
-    from fuzzygear.config import build_model, fem_settings
+    from fuzzygear.case import build_model, fem_settings
     from fuzzygear.fem.reference import solve_position
 
     model = build_model(fe_case)
@@ -111,7 +111,7 @@ def test_hertz_line_contact_with_the_same_machinery(tmp_path):
 
 def test_unequal_pair_position(paper_case, tmp_path):
     """z 31/50: the tooth numbering, placement and contact surfaces hold for unequal gears."""
-    from fuzzygear.config import build_model, fem_settings
+    from fuzzygear.case import build_model, fem_settings
     from fuzzygear.fem.reference import solve_position
     from fuzzygear.model import static_ste
 
@@ -178,7 +178,7 @@ def test_a_fuzzy_study_of_the_fe_model(tmp_path, fe_case):
     # values the FE has (E, torque); the adaptive scheme needs 9 FE runs for one level
     import xarray as xr
 
-    from fuzzygear.config import build_model, fem_settings
+    from fuzzygear.case import build_model, fem_settings
     from fuzzygear.fem.reference import solve_position
 
     from .conftest import PAPER

@@ -62,7 +62,7 @@ def test_deck_writes_one_block_per_element_type_and_joins_them(tmp_path):
 
 
 def test_a_position_is_reused_only_for_the_same_inputs(paper_case):
-    from fuzzygear.config import build_model, fem_settings
+    from fuzzygear.case import build_model, fem_settings
     from fuzzygear.fem.reference import position_key
 
     def key(values, c=0.4):

@@ -4,7 +4,7 @@ forms, tip relief against the loaded STE, the static and dynamic solvers agreein
 import numpy as np
 import pytest
 
-from fuzzygear.config import CaseConfig, build_model, validate
+from fuzzygear.case import CaseConfig, build_model, validate
 from fuzzygear.errors import InputError
 from fuzzygear.geometry.flank import active_rolls, relief
 from fuzzygear.model import static_ste
@@ -153,7 +153,7 @@ def test_relief_shapes_meet_their_ends():
 
 
 def test_dynamic_solver_sees_the_same_deviations(paper_case):
-    from fuzzygear.config import dynamic_settings
+    from fuzzygear.case import dynamic_settings
     from fuzzygear.model.dynamics import simulate
 
     case = case_with(paper_case, tip_relief=0.003, pinion__pitch_deviations=[0.004, -0.004]
@@ -195,7 +195,7 @@ def test_revolution_spectrum_puts_each_gear_s_runout_at_its_order():
     # z 20/40: the hunting period is lcm = 40 mesh cycles, two pinion revolutions; the gear's
     # runout turns once per gear revolution (order z1/z2 = 0.5 of the pinion), the pinion's
     # once per pinion revolution (order 1); rigid teeth, so each line is its eccentricity
-    from fuzzygear.config import load_case, solver_cycles
+    from fuzzygear.case import load_case, solver_cycles
     from fuzzygear.model.spectrum import ste_spectrum
 
     from .conftest import ROOT
@@ -273,8 +273,8 @@ def _study_file(tmp_path, parameters):
 
 
 def test_a_tolerance_class_bands_a_fuzzy_deviation(tmp_path):
+    from fuzzygear.case.study import load_study
     from fuzzygear.geometry.tolerance import iso1328_tolerances
-    from fuzzygear.study.config import load_study
 
     cfg = load_study(_study_file(tmp_path, '[fuzzy.parameters."geometry.gear.runout"]\n'
                                  'tolerance_class = 6\n'

@@ -5,7 +5,7 @@ import json
 import numpy as np
 import pytest
 
-from fuzzygear.config import build_model
+from fuzzygear.case import build_model
 from fuzzygear.fem.identify import identify, model_ste_um, share_differences
 from fuzzygear.model import static_ste
 from fuzzygear.output import write_fem_csv

@@ -9,8 +9,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from fuzzygear.case.study import load_study
 from fuzzygear.errors import InputError
-from fuzzygear.study.config import load_study
 from fuzzygear.study.runlog import params_texts, run_key, run_keys
 from fuzzygear.study.runner import run_study
 

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from fuzzygear.config import build_model, build_pair, load_case
+from fuzzygear.case import build_model, build_pair, load_case
 from fuzzygear.geometry import Gear, GearPair
 from fuzzygear.model import ToothLaw
 from fuzzygear.stiffness import (
@@ -101,7 +101,7 @@ def test_analytic_keys_in_a_config(tmp_path):
 
 
 def test_fuzzy_spread_around_the_values_from_geometry(tmp_path):
-    from fuzzygear.study.config import load_study
+    from fuzzygear.case.study import load_study
     from fuzzygear.study.model import SteModel
 
     text = PAPER.read_text().replace("k_phi = 1.15e7", 'k_phi = "analytic"').replace(

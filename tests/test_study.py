@@ -12,8 +12,8 @@ import numpy as np
 import pytest
 import xarray as xr
 
+from fuzzygear.case.study import load_study
 from fuzzygear.fuzzy import transformation_method
-from fuzzygear.study.config import load_study
 from fuzzygear.study.model import SteModel
 from fuzzygear.study.runner import run_study
 
@@ -312,7 +312,7 @@ def test_a_run_is_timed_only_where_the_choice_of_workers_waits_on_it():
 def test_law_values_replaced_in_the_built_model_equal_a_rebuilt_config():
     """SteModel replaces law and load values in the case's built model (no config rebuild):
     the curve must be the one the config route gives, bit for bit, beside a geometry value."""
-    from fuzzygear.config import solve_ste
+    from fuzzygear.solve import solve_ste
 
     case = load_study(PAPER).case
     model = SteModel.from_case(case)

@@ -30,12 +30,12 @@ from .errors import ConvergenceError, InputError  # noqa: E402
 __version__ = "0.1.0"
 
 _LAZY = {
-    "load_case": "config", "build_model": "config", "solve_ste": "config",
+    "load_case": "case", "build_model": "case", "solve_ste": "solve",
     "static_ste": "model", "static_ste_batch": "model",
     "TriangularFuzzyNumber": "fuzzy", "TrapezoidalFuzzyNumber": "fuzzy",
     "GaussianFuzzyNumber": "fuzzy", "PiecewiseLinearFuzzyNumber": "fuzzy",
     "transformation_method": "fuzzy",
-    "load_study": "study.config", "run_study": "study.runner", "SteModel": "study.model",
+    "load_study": "case.study", "run_study": "study.runner", "SteModel": "study.model",
 }
 __all__ = ["ConvergenceError", "InputError", "__version__", *_LAZY]
 

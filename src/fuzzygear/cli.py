@@ -65,8 +65,9 @@ def _ste(config, out, solver):
 
 
 def _ste_with(config, out, solver, drawer):
-    from .config import build_model, load_case, solve_ste
+    from .case import build_model, load_case
     from .output import write_dynamic_csv, write_ste_outputs
+    from .solve import solve_ste
     from .terminal import Column, show_table
 
     case = load_case(config)
@@ -99,7 +100,7 @@ def params(config: Annotated[Path, typer.Argument(help="case TOML file")]):
 
 def _params(config):
     from .analysis.params import modal_table
-    from .config import build_model, load_case
+    from .case import build_model, load_case
     from .terminal import Column, show_table
 
     case = load_case(config)
@@ -141,7 +142,7 @@ def study(
 
 
 def _plan(config, out, workers):
-    from .study.config import load_study
+    from .case.study import load_study
     from .study.summary import plan_lines
 
     for line in plan_lines(load_study(config), out, workers):
@@ -153,7 +154,7 @@ def _study(config, out, workers, scheduler, quiet, new, fem_dir, verbose):
     from contextlib import nullcontext
 
     from . import drawing
-    from .study.config import load_study
+    from .case.study import load_study
     from .study.execution import study_executor
     from .study.model import SteModel
     from .study.runner import pending_runs, run_study, study_folder
@@ -209,7 +210,7 @@ def _fem(config, out, positions, jobs):
 
     import numpy as np
 
-    from .config import build_model, fem_settings, load_case
+    from .case import build_model, fem_settings, load_case
     from .fem.reference import fem_ste
     from .fem.run import ccx_path, check_gmsh
     from .output import write_fem_csv
@@ -274,7 +275,7 @@ def _compare(config, fem_dir):
 
     from . import plots
     from .atomic import write_text
-    from .config import build_model, load_case
+    from .case import build_model, load_case
     from .fem.identify import differences, share_differences
     from .model import static_ste
 
@@ -316,7 +317,7 @@ def identify(
 
 
 def _identify(config, fem_dir, with_k_con, with_joint):
-    from .config import build_model, load_case
+    from .case import build_model, load_case
     from .fem.identify import identify as fit
 
     case = load_case(config)
@@ -371,7 +372,7 @@ def _sweep(config, speeds, out, settle, read, workers, quiet, rtol, max_settle):
     import numpy as np
 
     from . import plots
-    from .config import build_model, dynamic_settings, load_case
+    from .case import build_model, dynamic_settings, load_case
     from .model.sweep import default_speeds, speed_sweep
     from .output import write_sweep_csv
     from .study.execution import study_executor
@@ -444,7 +445,7 @@ def _harris(config, torques, relief, out):
     import numpy as np
 
     from . import plots
-    from .config import load_case
+    from .case import load_case
     from .harris import harris_map, plot_harris, write_harris_csv
 
     t = _parse_values(torques, "--torques", "N mm")

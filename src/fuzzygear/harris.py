@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .atomic import atomic_open
-from .config import build_model
+from .case.build import build_model
 from .model import static_ste
 
 

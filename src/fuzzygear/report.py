@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from .atomic import write_text
-from .config import build_model
+from .case.build import build_model
 from .cycle import membership_at, value_at
 from .fuzzy import PiecewiseLinearFuzzyNumber
 
@@ -181,7 +181,7 @@ def _twin_section(outcome, cfg):
 
 
 def _unit(path):
-    from .keys import unit
+    from .case.keys import unit
 
     try:
         return unit(path)

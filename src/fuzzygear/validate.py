@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .config import build_model, load_case, validate
+from .case import build_model, load_case, validate
 from .errors import InputError
 from .fem.identify import identify, model_ste_um, with_values
 from .output import read_ste_csv

@@ -3,7 +3,7 @@
 geometry (``stiffness.pseudo_rigid``) and the body springs, beside the case's own (mm, N, rad).
 """
 
-from ..config import bore_radii
+from ..case.build import bore_radii
 from ..stiffness import analytic_parameters, modal_parameters
 
 

@@ -10,8 +10,11 @@ from functools import lru_cache
 
 import numpy as np
 
-from ..config import CaseConfig, build_model, solve_model, solver_cycles, validate
+from ..case.build import build_model, solver_cycles
+from ..case.schema import CaseConfig
+from ..case.validate import validate
 from ..model import static_ste_batch
+from ..solve import solve_model
 
 # leaves that only change the model's laws or load: a run replaces them in the case's built
 # model instead of re-validating the config and rebuilding the gear pair (load_study has

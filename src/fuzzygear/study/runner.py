@@ -9,11 +9,11 @@ from pathlib import Path
 import numpy as np
 
 from ..atomic import output_folder
+from ..case.study import StudyConfig
 from ..errors import Interrupted
 from ..fuzzy import plan_transformation
 from ..fuzzy.adaptive import refine
 from ..fuzzy.transformation import evaluate, retransform
-from .config import StudyConfig
 from .lock import folder_lock
 from .model import SteModel
 from .progress import Progress

@@ -1,10 +1,10 @@
 """Every key a config file may hold, with its unit, default and meaning.
 
-The keys are walked from the config schema itself (``config.CaseConfig`` and the study's
-``[fuzzy]`` and ``[study]`` sections), so a key added to the schema without a line here is an
-error (``key_rows`` raises), and the README's table is this module's output (a test compares
-them). Units: mm, N, s, rad throughout (torque N mm, stiffness per mm or per rad, E in MPa,
-density t/mm^3).
+The keys are walked from the config schema itself (``schema.CaseConfig`` and the study's
+``[fuzzy]`` and ``[study]`` sections, ``study.StudyConfig``), so a key added to the schema
+without a line here is an error (``key_rows`` raises), and the README's table is this module's
+output (``python -m fuzzygear.case.keys``; a test compares them). Units: mm, N, s, rad
+throughout (torque N mm, stiffness per mm or per rad, E in MPa, density t/mm^3).
 """
 
 from typing import get_args, get_origin
@@ -173,7 +173,7 @@ def _shown(v):
 
 def key_rows():
     """(key, unit, default, meaning) of every config key, in the schema's order."""
-    from .study.config import StudyConfig
+    from .study import StudyConfig
 
     rows = []
     for path, default in _walk(StudyConfig):
@@ -182,7 +182,7 @@ def key_rows():
         try:
             u, meaning = _doc(path)
         except KeyError:
-            raise KeyError(f"config key {path} has no line in fuzzygear.keys") from None
+            raise KeyError(f"config key {path} has no line in fuzzygear.case.keys") from None
         if path.startswith("geometry.pinion."):
             if path != "geometry.pinion.thinning":  # the one key without a shared value
                 default = "shared value"

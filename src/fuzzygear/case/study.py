@@ -1,5 +1,5 @@
-"""Study config: the case file plus ``[fuzzy]`` (which parameters are fuzzy, by their config
-paths, and the transformation-method settings) and ``[study]`` (outputs).
+"""The study file's schema: the case file plus ``[fuzzy]`` (which parameters are fuzzy, by
+their config paths, and the transformation-method settings) and ``[study]`` (outputs).
 
     [fuzzy]
     levels = 6                 # membership levels mu_j = j/levels, j = 0..levels
@@ -18,7 +18,6 @@ from typing import Literal
 
 from pydantic import Field, model_validator
 
-from ..config import CaseConfig, _FlankKeys, _Section, build_model, leaf_paths, read_toml, validate
 from ..errors import InputError
 from ..fuzzy import (
     GaussianFuzzyNumber,
@@ -26,6 +25,10 @@ from ..fuzzy import (
     TrapezoidalFuzzyNumber,
     TriangularFuzzyNumber,
 )
+from .build import build_model, build_pair
+from .reader import leaf_paths, read_toml
+from .schema import CaseConfig, _FlankKeys, _Section
+from .validate import validate
 
 _SHAPES = {"triangular": 3, "trapezoidal": 4, "gaussian": 3}
 
@@ -148,7 +151,6 @@ def tolerance_band(case: CaseConfig, path: str, fp: FuzzyParameter):
     deviation at ``path`` (``geometry.pinion.runout``, ...), or None without a class."""
     if fp.tolerance_class is None:
         return None
-    from ..config import build_pair
     from ..geometry.tolerance import BANDS, iso1328_tolerances
 
     field = f"fuzzy.parameters.{path}.tolerance_class"

@@ -1,0 +1,52 @@
+"""The solvers of a case, by name: ``solver.kind`` (or the ``kind`` given) picks one, which
+returns the case's STE. A new solver is one entry of ``SOLVERS`` here and one value of
+``SolverSection.kind`` in the schema (``fuzzygear.case.schema``); the case layer never imports
+this module.
+"""
+
+from .case.build import build_model, dynamic_settings, fem_settings, solver_cycles
+from .case.schema import CaseConfig
+from .errors import InputError
+from .model import MubocoPR, static_ste
+
+
+def _static(case: CaseConfig, model: MubocoPR):
+    """The quasi-static STE over ``solver.cycles`` mesh cycles (``SteResult``)."""
+    s = case.solver
+    return static_ste(model, s.positions, s.xtol, s.max_iter, cycles=solver_cycles(case))
+
+
+def _dynamic(case: CaseConfig, model: MubocoPR):
+    """The dynamic procedure of ``[dynamics]`` (``DynamicResult``, its ``ste`` read from the
+    settled cycles)."""
+    from .model.dynamics import simulate
+
+    s = case.solver
+    if s.cycles != 1:
+        raise InputError("--solver", "the dynamic solver reads dynamics.cycles mesh cycles; "
+                         "solver.cycles must stay 1 for it")
+
+    return simulate(model, dynamic_settings(case), s.positions)
+
+
+def _fem(case: CaseConfig, model: MubocoPR):
+    """The FE STE (um) at ``fem.study_positions`` (an array)."""
+    from .fem.evaluate import fem_study_ste
+
+    settings, material = fem_settings(case)
+    return fem_study_ste(model, material, settings, case.fem.study_positions)
+
+
+SOLVERS = {"static": _static, "dynamic": _dynamic, "fem": _fem}
+
+
+def solve_ste(case: CaseConfig, kind=None):
+    """The STE of a case by its solver (``kind`` overrides ``solver.kind``)."""
+    return solve_model(case, build_model(case), kind)
+
+
+def solve_model(case: CaseConfig, model: MubocoPR, kind=None):
+    """The STE of ``model`` by the solver of ``case`` (``kind`` overrides ``solver.kind``)."""
+    # a kind of no entry is the static solver, as it always was: the schema and ``--solver``
+    # admit none, but a script's solve_ste(case, kind) is not checked
+    return SOLVERS.get(kind or case.solver.kind, _static)(case, model)
