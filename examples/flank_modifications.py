@@ -15,12 +15,12 @@ from pathlib import Path
 
 import numpy as np
 
-from fuzzygear import plots
 from fuzzygear.case import build_model, load_case
 from fuzzygear.geometry.tolerance import iso1328_tolerances, pitch_deviations_within
 from fuzzygear.harris import harris_map, plot_harris
 from fuzzygear.model import static_ste
 from fuzzygear.model.spectrum import ste_spectrum
+from fuzzygear.output import figures
 
 HERE = Path(__file__).parent
 
@@ -37,7 +37,7 @@ def relief(case, out):
     hm = harris_map(case, torque * np.linspace(0.4, 1.6, 25), [0.0, 0.5 * single, single])
     print(f"Harris map: with {1e3 * single:.2f} um the smallest peak-to-peak is at "
           f"{hm.best_torque(2) / torque:.2f} x the design torque")
-    plots.save(plot_harris(hm), out / "harris.png")
+    figures.save(plot_harris(hm), out / "harris.png")
 
 
 def tolerances(case, out):
@@ -57,8 +57,8 @@ def tolerances(case, out):
           f"over a revolution {res.ste_um.min():.3f} to {res.ste_um.max():.3f} um; once per "
           f"revolution {sp.at(1.0):.3f} um (the runout: {1e3 * values['geometry.gear.runout']:.3f}"
           f" um), mesh order {sp.at(z1):.3f} um, 2 x mesh {sp.at(2 * z1):.3f} um")
-    plots.save(plots.plot_ste_rotation(res), out / "revolution_ste.png")
-    plots.save(plots.plot_spectrum(sp), out / "revolution_spectrum.png")
+    figures.save(figures.plot_ste_rotation(res), out / "revolution_ste.png")
+    figures.save(figures.plot_spectrum(sp), out / "revolution_spectrum.png")
 
 
 def main(out):

@@ -9,9 +9,9 @@ positions over one mesh cycle, prints the STE summary (um) and writes two figure
 import sys
 from pathlib import Path
 
-from fuzzygear import plots
 from fuzzygear.case import build_model, load_case
 from fuzzygear.model import static_ste
+from fuzzygear.output import figures
 
 HERE = Path(__file__).parent
 
@@ -29,8 +29,8 @@ def main(out):
     # the k_phi of the paper's support: softer joints raise the whole curve
     soft = static_ste(build_model(case.with_values({"model.tooth.k_phi": 0.8e7})), positions=64)
     print(f"with k_phi = 0.8e7 N mm/rad: mean {soft.summary()['mean']:.3f} um")
-    plots.save(plots.plot_ste(res), out / "ste.png")
-    plots.save(plots.plot_load_sharing(res), out / "load_sharing.png")
+    figures.save(figures.plot_ste(res), out / "ste.png")
+    figures.save(figures.plot_load_sharing(res), out / "load_sharing.png")
     print(f"wrote {out / 'ste.png'} and {out / 'load_sharing.png'}")
 
 

@@ -1,4 +1,4 @@
-"""The helper process that draws and writes outputs (``fuzzygear.drawing``)."""
+"""The helper process that draws and writes outputs (``fuzzygear.output.drawing``)."""
 
 import os
 import subprocess
@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from fuzzygear import drawing
+from fuzzygear.output import drawing
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -33,7 +33,7 @@ def test_helper_keeps_dask_out():
     arrays apart), and the process that started it still can. (Where dask is imported before
     the fork, the helper has it already, at no cost.)"""
     code = ("import sys\n"
-            "from fuzzygear import drawing\n"
+            "from fuzzygear.output import drawing\n"
             "from tests.test_drawing import _dask_blocked\n"
             "with drawing.helper(()) as ex:\n"
             "    blocked = None if ex is None else ex.submit(_dask_blocked).result()\n"
@@ -86,7 +86,7 @@ def test_a_large_study_writes_its_outputs_from_forked_processes(tmp_path):
 
     cfg = small_study(tmp_path, levels=1, points=2)
     words = _fresh_process(
-        "from fuzzygear import drawing\n"
+        "from fuzzygear.output import drawing\n"
         "from fuzzygear.study import runner\n"
         "from fuzzygear.case.study import load_study\n"
         "from tests.test_drawing import _dask_blocked\n"

@@ -8,7 +8,7 @@ import pytest
 from fuzzygear.case import build_model
 from fuzzygear.fem.identify import identify, model_ste_um, share_differences
 from fuzzygear.model import static_ste
-from fuzzygear.output import write_fem_csv
+from fuzzygear.output.files import write_fem_csv
 
 from .conftest import PAPER
 from .test_cli import run

@@ -8,7 +8,7 @@ import time
 
 import pytest
 
-from fuzzygear.atomic import atomic_path, write_text
+from fuzzygear.output.atomic import atomic_path, write_text
 
 from .conftest import PAPER
 

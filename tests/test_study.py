@@ -345,11 +345,11 @@ def test_a_chunk_of_runs_in_one_call_equals_each_run_alone():
 
 
 def test_the_dataset_is_netcdf4_and_holds_every_run(tmp_path):
-    from fuzzygear.study import export
+    from fuzzygear.output import dataset
 
     cfg = load_study(small_study(tmp_path))
     small = run_study(cfg, tmp_path / "a", outputs=False)
-    a = export.write_dataset(small, cfg, tmp_path / "a.nc")
+    a = dataset.write_dataset(small, cfg, tmp_path / "a.nc")
     with xr.open_dataset(a) as da:
         assert da.attrs["fingerprint"] == cfg.fingerprint()
         assert np.array_equal(da.ste_um.values, small.result.outputs, equal_nan=True)

@@ -9,9 +9,9 @@ from typing import Annotated
 
 import typer
 
-from .atomic import output_folder
 from .errors import ConvergenceError, InputError, Interrupted
-from .terminal import console as _console
+from .output.atomic import output_folder
+from .output.terminal import console as _console
 
 app = typer.Typer(add_completion=False, no_args_is_help=True, rich_markup_mode=None,
                   help="MUBOCO-PR spur-gear transmission error with fuzzy uncertainty.")
@@ -57,7 +57,7 @@ def ste(
 
 
 def _ste(config, out, solver):
-    from . import drawing
+    from .output import drawing
 
     # the figures' process imports matplotlib while this one loads the model's kernels
     with drawing.helper((*drawing.PLOTS, "fuzzygear.model.statics")) as drawer:
@@ -66,9 +66,9 @@ def _ste(config, out, solver):
 
 def _ste_with(config, out, solver, drawer):
     from .case import build_model, load_case
-    from .output import write_dynamic_csv, write_ste_outputs
+    from .output.files import write_dynamic_csv, write_ste_outputs
+    from .output.terminal import Column, show_table
     from .solve import solve_ste
-    from .terminal import Column, show_table
 
     case = load_case(config)
     model = build_model(case)
@@ -101,7 +101,7 @@ def params(config: Annotated[Path, typer.Argument(help="case TOML file")]):
 def _params(config):
     from .analysis.params import modal_table
     from .case import build_model, load_case
-    from .terminal import Column, show_table
+    from .output.terminal import Column, show_table
 
     case = load_case(config)
     title, rows = modal_table(case, build_model(case))
@@ -153,8 +153,8 @@ def _study(config, out, workers, scheduler, quiet, new, fem_dir, verbose):
     import time
     from contextlib import nullcontext
 
-    from . import drawing
     from .case.study import load_study
+    from .output import drawing
     from .study.execution import study_executor
     from .study.model import SteModel
     from .study.runner import pending_runs, run_study, study_folder
@@ -213,7 +213,7 @@ def _fem(config, out, positions, jobs):
     from .case import build_model, fem_settings, load_case
     from .fem.reference import fem_ste
     from .fem.run import ccx_path, check_gmsh
-    from .output import write_fem_csv
+    from .output.files import write_fem_csv
 
     ccx_path()
     check_gmsh()
@@ -249,7 +249,7 @@ def _read_fem(fem_dir, torque=None):
     """The ``SteTable`` of a ``fuzzygear fem`` folder; refused when it was computed at a torque
     other than ``torque`` (N mm) (a file without the torque column, written by hand, is not
     checked)."""
-    from .output import read_ste_csv
+    from .output.files import read_ste_csv
 
     path = Path(fem_dir) / "fem_ste.csv"
     if not path.is_file():
@@ -273,11 +273,11 @@ def compare(
 def _compare(config, fem_dir):
     import json
 
-    from . import plots
-    from .atomic import write_text
     from .case import build_model, load_case
     from .fem.identify import differences, share_differences
     from .model import static_ste
+    from .output import figures
+    from .output.atomic import write_text
 
     case = load_case(config)
     fe = _read_fem(fem_dir, case.load.torque)
@@ -287,16 +287,16 @@ def _compare(config, fem_dir):
     d = differences(res.ste_um, fem_um)
     # a fem_ste.csv without pair forces (written by hand, or by an older version) has no shares
     d["load_share_rms"] = share_differences(mod_shares, fem_shares) if fem_shares else None
-    fig, (ax, ax2) = plots.subplots(2, 1, figsize=(7, 7))
+    fig, (ax, ax2) = figures.subplots(2, 1, figsize=(7, 7))
     ax.plot(c, res.ste_um, "o-", label="MUBOCO-PR")
     ax.plot(c, fem_um, "kx--", label="FEM (CalculiX)")
     ax.set_xlabel("mesh cycle ratio")
     ax.set_ylabel("STE (µm)")
     ax.legend()
-    plots.plot_shares_along_path(c, mod_shares, ax=ax2, label="MUBOCO-PR", marker="o")
-    plots.plot_shares_along_path(c, fem_shares, ax=ax2, label="FEM (CalculiX)", color="k",
+    figures.plot_shares_along_path(c, mod_shares, ax=ax2, label="MUBOCO-PR", marker="o")
+    figures.plot_shares_along_path(c, fem_shares, ax=ax2, label="FEM (CalculiX)", color="k",
                                  marker="x", linestyle="--")
-    plots.save(fig, Path(fem_dir) / "compare.png")
+    figures.save(fig, Path(fem_dir) / "compare.png")
     write_text(Path(fem_dir) / "compare.json", json.dumps(d, indent=1))
     shares = (f"load share RMS {d['load_share_rms']:.4f}" if fem_shares
               else "no FE load shares in the file")
@@ -371,10 +371,10 @@ def _sweep(config, speeds, out, settle, read, workers, quiet, rtol, max_settle):
 
     import numpy as np
 
-    from . import plots
     from .case import build_model, dynamic_settings, load_case
     from .model.sweep import default_speeds, speed_sweep
-    from .output import write_sweep_csv
+    from .output import figures
+    from .output.files import write_sweep_csv
     from .study.execution import study_executor
     from .study.progress import Progress
 
@@ -405,7 +405,7 @@ def _sweep(config, speeds, out, settle, read, workers, quiet, rtol, max_settle):
             bar.close()
     output_folder(out)
     write_sweep_csv(res, out / "sweep.csv")
-    plots.save(plots.figure_sweep(res), out / "sweep.png")
+    figures.save(figures.figure_sweep(res), out / "sweep.png")
     console.print(f"mean mesh stiffness {res.k_mesh:.4e} N/mm, equivalent mass "
                   f"{res.m_eq:.4e} t: sqrt(k/m) = {res.natural_frequency:.5g} rad/s")
     console.print(f"settled {res.settled.min()} to {res.settled.max()} mesh cycles before "
@@ -444,9 +444,9 @@ def harris(
 def _harris(config, torques, relief, out):
     import numpy as np
 
-    from . import plots
     from .case import load_case
     from .harris import harris_map, plot_harris, write_harris_csv
+    from .output import figures
 
     t = _parse_values(torques, "--torques", "N mm")
     r = _parse_values(relief, "--relief", "mm")
@@ -457,7 +457,7 @@ def _harris(config, torques, relief, out):
     hm = harris_map(load_case(config), t, r)
     output_folder(out)
     write_harris_csv(hm, out / "harris.csv")
-    plots.save(plot_harris(hm), out / "harris.png")
+    figures.save(plot_harris(hm), out / "harris.png")
     for i, amount in enumerate(hm.reliefs):
         j = int(np.argmin(hm.peak_to_peak_um[i]))
         console.print(f"tip relief {1e3 * amount:g} µm: smallest peak-to-peak "

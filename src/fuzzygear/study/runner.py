@@ -8,12 +8,12 @@ from pathlib import Path
 
 import numpy as np
 
-from ..atomic import output_folder
 from ..case.study import StudyConfig
 from ..errors import Interrupted
 from ..fuzzy import plan_transformation
 from ..fuzzy.adaptive import refine
 from ..fuzzy.transformation import evaluate, retransform
+from ..output.atomic import output_folder
 from .lock import folder_lock
 from .model import SteModel
 from .progress import Progress
@@ -233,7 +233,7 @@ HAND_OVER = 16e6
 def _write_outputs(outcome, cfg, out, config_text, quiet, t0, drawer=None):
     import sys
 
-    from ..report import write_report
+    from ..output.report import write_report
 
     def phase(name, what, fn):
         if not quiet:
@@ -270,8 +270,8 @@ def _drawn(drawer, outcome, cfg, out):
     would be held twice; the figures' helper is then handed the result without them and the
     runs Fig 5 draws (at most 400 a level), and a process forked from this one, which reads
     them in place, writes the dataset."""
-    from ..cycle import runs_by_level
-    from ..drawing import forking, run_all
+    from ..output.curves import runs_by_level
+    from ..output.drawing import forking, run_all
 
     figures, writer = drawer
     _influences(outcome)
@@ -306,7 +306,7 @@ def _write_forked(outcome, cfg, out):
     imports neither xarray nor matplotlib (writing the dataset itself took it 2.4 s of a
     5-parameter study here, about 1 s of which importing dask and distributed for no dask
     array)."""
-    from ..drawing import forked
+    from ..output.drawing import forked
 
     _influences(outcome)
     tasks = {"dataset": (_dataset, (outcome, cfg, out / "study.nc"))}
@@ -316,7 +316,7 @@ def _write_forked(outcome, cfg, out):
 
 def _dataset(outcome, cfg, path):
     # imported where it runs: xarray, with pandas and dask, would cost this process 40 MiB
-    from .export import write_dataset
+    from ..output.dataset import write_dataset
 
     return write_dataset(outcome, cfg, path)
 
@@ -326,20 +326,20 @@ FIGURES = {"runs": "fig5_runs.png", "fuzzy": "fig6_fuzzy_ste.png",
 
 
 def _draw(key, res, c, at, fem, path, quantiles=None, runs=None):
-    from .. import plots
+    from ..output import figures
 
-    fig = {"runs": lambda: plots.plot_runs(res, c, fem=fem, runs=runs),
-           "fuzzy": lambda: plots.figure_fuzzy_ste(res, c, at, quantiles),
-           "influence_levels": lambda: plots.figure_influence_levels(res, c),
-           "influence": lambda: plots.plot_influence(res, c)}[key]()
-    plots.save(fig, path)
+    fig = {"runs": lambda: figures.plot_runs(res, c, fem=fem, runs=runs),
+           "fuzzy": lambda: figures.figure_fuzzy_ste(res, c, at, quantiles),
+           "influence_levels": lambda: figures.figure_influence_levels(res, c),
+           "influence": lambda: figures.plot_influence(res, c)}[key]()
+    figures.save(fig, path)
     return path
 
 
 def _figure_args(outcome, cfg, out, res=None, runs=None):
     """``_draw``'s arguments for each figure, the slowest (Fig 7) first: it is the one drawn
     while the others are. ``res``: the result drawn (default: the outcome's); ``runs``: Fig
-    5's (``cycle.runs_by_level``), where ``res`` lacks the runs' curves."""
+    5's (``curves.runs_by_level``), where ``res`` lacks the runs' curves."""
     res = outcome.result if res is None else res
     q = outcome.probabilistic.quantiles if outcome.probabilistic is not None else None
     return {k: (k, res, outcome.cycle_ratio, tuple(cfg.study.membership_at), outcome.fem,

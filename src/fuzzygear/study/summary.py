@@ -5,8 +5,8 @@ import time
 
 import numpy as np
 
-from ..cycle import membership_at, value_at
-from ..report import INFLUENCE, peak_to_peak
+from ..output.curves import membership_at, value_at
+from ..output.report import INFLUENCE, peak_to_peak
 
 
 def summary_lines(cfg, outcome, phases=None):

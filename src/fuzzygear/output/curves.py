@@ -29,7 +29,7 @@ def membership_at(res, cycle_ratio, at):
 
 
 def runs_by_level(res, max_runs=400):
-    """The runs Fig 5 draws (``plots.plot_runs``): ``(levels, total)``, ``levels`` a list of
+    """The runs Fig 5 draws (``figures.plot_runs``): ``(levels, total)``, ``levels`` a list of
     (mu, curves (k, positions)) by the highest membership level each evaluated run belongs to,
     ``total`` the number of evaluated runs. A level with more than ``max_runs`` runs gives that
     many: every run that attains the level's lowest or highest value at some position, and an

@@ -14,10 +14,10 @@ import sys
 from concurrent.futures import ProcessPoolExecutor
 from contextlib import ExitStack, contextmanager
 
-PLOTS = ("fuzzygear.plots",)
+PLOTS = ("fuzzygear.output.figures",)
 # a study's helpers: one for the figures, one for the dataset, so that matplotlib's import
 # (0.9 s here) and xarray's with the netCDF-4 library's (0.6 s) run side by side
-OUTPUTS = (PLOTS, ("fuzzygear.study.export",))
+OUTPUTS = (PLOTS, ("fuzzygear.output.dataset",))
 
 
 @contextmanager
@@ -59,7 +59,7 @@ def _nothing():
 def _ready(modules):
     import importlib
 
-    from .processes import die_with_parent
+    from ..processes import die_with_parent
 
     die_with_parent()
     keep_dask_out()
@@ -118,7 +118,7 @@ _FORKED = None
 
 
 def _forked_ready():
-    from .processes import die_with_parent
+    from ..processes import die_with_parent
 
     die_with_parent()
     keep_dask_out()

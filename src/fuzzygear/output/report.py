@@ -7,10 +7,10 @@ from pathlib import Path
 
 import numpy as np
 
+from ..case.build import build_model
+from ..fuzzy import PiecewiseLinearFuzzyNumber
 from .atomic import write_text
-from .case.build import build_model
-from .cycle import membership_at, value_at
-from .fuzzy import PiecewiseLinearFuzzyNumber
+from .curves import membership_at, value_at
 
 
 def _img(path):
@@ -126,7 +126,7 @@ def _ste_table(res, c, positions):
 def peak_to_peak(res):
     """The fuzzy peak-to-peak STE: the transformation method's retransformation of each run's
     peak-to-peak over the cycle(s) (a TransformationResult with one output)."""
-    from .fuzzy.transformation import retransform
+    from ..fuzzy.transformation import retransform
 
     pp = np.ptp(res.outputs, axis=1)[:, None] if res.outputs.size else res.outputs
     return retransform(res.plan, pp, res.ok, res.failures)
@@ -181,7 +181,7 @@ def _twin_section(outcome, cfg):
 
 
 def _unit(path):
-    from .case.keys import unit
+    from ..case.keys import unit
 
     try:
         return unit(path)

@@ -59,7 +59,7 @@ def write_ste_csv(result, path):
 def write_ste_outputs(result, out, drawer=None, extra=()):
     """``ste.csv`` and ``ste.png`` (over several mesh cycles: the STE against the driver's
     rotation, and ``ste_spectrum.png``) into folder ``out``, and the ``extra`` figures
-    [(plot function's name in ``plots``, its arguments, path)]; the figures by the ``drawer``
+    [(plot function's name in ``figures``, its arguments, path)]; the figures by the ``drawer``
     (``drawing.helper``) if given. Returns (files, mesh cycles)."""
     out = Path(out)
     cycles = 1 if result.mesh_cycle is None else int(result.mesh_cycle.max()) + 1
@@ -67,7 +67,7 @@ def write_ste_outputs(result, out, drawer=None, extra=()):
     if cycles == 1:
         figures = [("plot_ste", (result,), out / "ste.png")]
     else:
-        from .model.spectrum import ste_spectrum
+        from ..model.spectrum import ste_spectrum
 
         figures = [("plot_ste_rotation", (result,), out / "ste.png"),
                    ("plot_spectrum", (ste_spectrum(result),), out / "ste_spectrum.png")]
@@ -82,10 +82,10 @@ def write_ste_outputs(result, out, drawer=None, extra=()):
 
 
 def draw_named(name, args, path):
-    """Save ``plots.<name>(*args)`` as ``path``; returns the path."""
-    from . import plots
+    """Save ``figures.<name>(*args)`` as ``path``; returns the path."""
+    from . import figures
 
-    plots.save(getattr(plots, name)(*args), path)
+    figures.save(getattr(figures, name)(*args), path)
     return path
 
 

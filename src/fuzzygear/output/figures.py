@@ -6,7 +6,7 @@ import matplotlib
 import numpy as np
 from matplotlib.figure import Figure
 
-from .cycle import membership_at, period, runs_by_level, value_at  # noqa: F401 (the plots' API)
+from .curves import membership_at, period, runs_by_level, value_at  # noqa: F401 (the figures' API)
 
 
 def subplots(*args, figsize=(7, 4), **kw):
@@ -121,7 +121,7 @@ def plot_runs(res, cycle_ratio, ax=None, fem=None, max_runs=400, runs=None):
     lowest or highest STE at some position, and an even spread of the others (the title says
     how many were drawn); a hundred thousand curves would take most of a study's time to draw
     and show no more (2000 a level took 2.7 s of a 4-parameter study's 17, 400 take 0.7).
-    ``runs``: ``cycle.runs_by_level(res, max_runs)`` computed already (then ``res`` need not
+    ``runs``: ``curves.runs_by_level(res, max_runs)`` computed already (then ``res`` need not
     hold the runs' curves)."""
     from matplotlib.collections import LineCollection
 

@@ -52,7 +52,7 @@ def atomic_open(path, mode="w", **kw):
 def output_folder(path, field="--out"):
     """``path`` as an output folder, created if missing: refused (``InputError``) when it is a
     file, lies under a file or cannot be written."""
-    from .errors import InputError
+    from ..errors import InputError
 
     path = Path(path)
     if path.exists() and not path.is_dir():

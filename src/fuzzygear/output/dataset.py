@@ -99,7 +99,7 @@ def write_dataset(outcome, cfg, path):
     reference study's dataset took 0.07 s with the imports it needs, against 0.34 s through
     scipy's writer, whose scipy.io imports scipy.sparse."""
     ds = study_dataset(outcome, cfg)
-    from ..atomic import atomic_path
+    from .atomic import atomic_path
 
     with atomic_path(path) as tmp:
         ds.to_netcdf(tmp, engine="netcdf4")
