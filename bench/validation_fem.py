@@ -14,7 +14,7 @@ import sys
 import time
 from pathlib import Path
 
-from fuzzygear.validate import read_index
+from fuzzygear.analysis.validation import read_index
 
 ROOT = Path(__file__).resolve().parents[1] / "validation"
 

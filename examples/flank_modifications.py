@@ -15,9 +15,9 @@ from pathlib import Path
 
 import numpy as np
 
+from fuzzygear.analysis.harris import harris_map, plot_harris
 from fuzzygear.case import build_model, load_case
 from fuzzygear.geometry.tolerance import iso1328_tolerances, pitch_deviations_within
-from fuzzygear.harris import harris_map, plot_harris
 from fuzzygear.model import static_ste
 from fuzzygear.model.spectrum import ste_spectrum
 from fuzzygear.output import figures

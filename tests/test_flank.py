@@ -248,7 +248,7 @@ def test_iso1328_tolerances_against_the_formulas_worked_by_hand():
 def test_harris_map_has_its_minimum_near_the_design_torque(paper_case):
     # a tip relief on both gears equal to the single-pair deflection at the design torque (the
     # largest STE of the unrelieved pair) smooths the mesh at about that torque
-    from fuzzygear.harris import harris_map
+    from fuzzygear.analysis.harris import harris_map
 
     single = 1e-3 * static_ste(build_model(paper_case)).ste_um.max()
     design = paper_case.load.torque

@@ -5,8 +5,8 @@ import json
 import numpy as np
 import pytest
 
+from fuzzygear.analysis.identify import identify, model_ste_um, share_differences
 from fuzzygear.case import build_model
-from fuzzygear.fem.identify import identify, model_ste_um, share_differences
 from fuzzygear.model import static_ste
 from fuzzygear.output.files import write_fem_csv
 

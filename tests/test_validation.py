@@ -4,7 +4,7 @@ side is recomputed, the FE side is the committed result of `fuzzygear fem` on ea
 import numpy as np
 import pytest
 
-from fuzzygear.validate import format_table, read_index, run_validation
+from fuzzygear.analysis.validation import format_table, read_index, run_validation
 
 from .conftest import ROOT
 

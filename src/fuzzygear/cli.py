@@ -273,8 +273,8 @@ def compare(
 def _compare(config, fem_dir):
     import json
 
+    from .analysis.identify import differences, share_differences
     from .case import build_model, load_case
-    from .fem.identify import differences, share_differences
     from .model import static_ste
     from .output import figures
     from .output.atomic import write_text
@@ -317,8 +317,8 @@ def identify(
 
 
 def _identify(config, fem_dir, with_k_con, with_joint):
+    from .analysis.identify import identify as fit
     from .case import build_model, load_case
-    from .fem.identify import identify as fit
 
     case = load_case(config)
     fe = _read_fem(fem_dir, case.load.torque)
@@ -444,8 +444,8 @@ def harris(
 def _harris(config, torques, relief, out):
     import numpy as np
 
+    from .analysis.harris import harris_map, plot_harris, write_harris_csv
     from .case import load_case
-    from .harris import harris_map, plot_harris, write_harris_csv
     from .output import figures
 
     t = _parse_values(torques, "--torques", "N mm")
@@ -479,7 +479,7 @@ def validate_cmd(
 
 
 def _validate(folder, parameters, markdown):
-    from .validate import format_markdown, format_table, read_index, run_validation
+    from .analysis.validation import format_markdown, format_table, read_index, run_validation
 
     res = run_validation(folder, parameters)
     notes = {n: i["note"] for n, i in read_index(folder).items()}

@@ -12,9 +12,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .case.build import build_model
-from .model import static_ste
-from .output.atomic import atomic_open
+from ..case.build import build_model
+from ..model import static_ste
+from ..output.atomic import atomic_open
 
 
 @dataclass(frozen=True)
@@ -70,7 +70,7 @@ def write_harris_csv(hm: HarrisMap, path):
 
 def plot_harris(hm: HarrisMap, ax=None):
     """Peak-to-peak STE against torque, one curve per relief, the design torque marked."""
-    from .output.figures import _axes, _legend_outside
+    from ..output.figures import _axes, _legend_outside
 
     ax = _axes(ax, (8, 4.5))
     for i, r in enumerate(hm.reliefs):

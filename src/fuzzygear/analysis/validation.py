@@ -21,10 +21,10 @@ from pathlib import Path
 
 import numpy as np
 
-from .case import build_model, load_case, validate
-from .errors import InputError
-from .fem.identify import identify, model_ste_um, with_values
-from .output.files import read_ste_csv
+from ..case import build_model, load_case, validate
+from ..errors import InputError
+from ..output.files import read_ste_csv
+from .identify import identify, model_ste_um, with_values
 
 PARAMETER_SETS = ("analytic", "paper", "identified")
 PAPER_VALUES = {"k_phi": 1.15e7, "k_con": 3.48e6}  # paper Table 2, modal

@@ -1,4 +1,5 @@
-"""Comparing MUBOCO-PR with the FE reference, and identifying its stiffnesses from it."""
+"""Comparing MUBOCO-PR with a reference STE curve (the FE's, or any other given at the same
+cycle ratios, in um), and identifying its stiffnesses from it."""
 
 from dataclasses import dataclass, replace
 
