@@ -84,6 +84,22 @@ def plot_shares_along_path(cycle_ratio, shares, ax=None, label="", **kw):
     return ax
 
 
+def figure_compare(cycle_ratio, model_um, fem_um, model_shares, fem_shares):
+    """MUBOCO-PR against the FE (``fuzzygear compare``): the STE (µm) of each along the mesh
+    cycle above, their load shares along the path of contact below (``plot_shares_along_path``;
+    shares as {pair k: (N,) array})."""
+    fig, (ax, ax2) = subplots(2, 1, figsize=(7, 7))
+    ax.plot(cycle_ratio, model_um, "o-", label="MUBOCO-PR")
+    ax.plot(cycle_ratio, fem_um, "kx--", label="FEM (CalculiX)")
+    ax.set_xlabel("mesh cycle ratio")
+    ax.set_ylabel("STE (µm)")
+    ax.legend()
+    plot_shares_along_path(cycle_ratio, model_shares, ax=ax2, label="MUBOCO-PR", marker="o")
+    plot_shares_along_path(cycle_ratio, fem_shares, ax=ax2, label="FEM (CalculiX)", color="k",
+                           marker="x", linestyle="--")
+    return fig
+
+
 def plot_tooth(gear, ax=None, **kw):
     """Outline of one tooth in its own frame (mm)."""
     ax = _axes(ax, (5, 5))

@@ -1,0 +1,67 @@
+"""What the commands share: the console they print on, the one-line refusal (exit 2) or
+failure (exit 1) that ends a command, and the options that several take (a ``fuzzygear fem``
+folder, a list of values).
+"""
+
+import sys
+from pathlib import Path
+
+import typer
+
+from ..errors import ConvergenceError, InputError, Interrupted
+from ..output.terminal import console as _console
+
+console = _console()
+
+
+def fail(exc, code):
+    """End the command with ``error: exc`` on stderr and exit code ``code``."""
+    # plain write: one line, never wrapped to the terminal width
+    sys.stderr.write(f"error: {exc}\n")
+    raise typer.Exit(code)
+
+
+def guard(fn, *args, **kw):
+    """Bad input: one line, exit 2. A failed computation (no convergence, a failed CalculiX or
+    integration run): one line, exit 1."""
+    try:
+        return fn(*args, **kw)
+    except InputError as exc:
+        fail(exc, 2)
+    except (ConvergenceError, RuntimeError) as exc:
+        fail(" ".join(str(exc).split()), 1)
+    except Interrupted as exc:
+        sys.stderr.write(f"{exc}\n")
+        raise typer.Exit(130) from None
+    except KeyboardInterrupt:  # every output is renamed into place whole: none is half-written
+        sys.stderr.write("interrupted\n")
+        raise typer.Exit(130) from None
+
+
+def read_fem(fem_dir, torque=None):
+    """The ``SteTable`` of a ``fuzzygear fem`` folder; refused when it was computed at a torque
+    other than ``torque`` (N mm) (a file without the torque column, written by hand, is not
+    checked)."""
+    from ..output.files import read_ste_csv
+
+    path = Path(fem_dir) / "fem_ste.csv"
+    if not path.is_file():
+        raise InputError("--fem", f"{path} not found: run `fuzzygear fem` first")
+    table = read_ste_csv(path)
+    if torque is not None and table.torques and table.torques != {float(torque)}:
+        raise InputError("--fem", f"{path} is at torque {sorted(table.torques)} N mm, the "
+                         f"config's is {torque:g} N mm: rerun `fuzzygear fem` with this config")
+    return table
+
+
+def parse_values(text, option="--speeds", unit="rad/s"):
+    """'a:b:n' (n values from a to b) or 'a,b,c'."""
+    import numpy as np
+
+    try:
+        if ":" in text:
+            a, b, n = text.split(":")
+            return np.linspace(float(a), float(b), int(n))
+        return np.array([float(v) for v in text.split(",")])
+    except ValueError:
+        raise InputError(option, f"give 'start:stop:count' or 'v1,v2,...' in {unit}") from None

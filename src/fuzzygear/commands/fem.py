@@ -1,0 +1,63 @@
+"""``fuzzygear fem``: the finite-element reference STE of a case (gmsh + CalculiX), one
+position after another or ``--jobs`` at once.
+"""
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from ..errors import InputError
+from ..output.atomic import output_folder
+from .common import console, guard
+
+
+def fem(
+    config: Annotated[Path, typer.Argument(help="case TOML file")],
+    out: Annotated[Path, typer.Option("--out", help="output folder")] = Path("out/fem"),
+    positions: Annotated[int | None, typer.Option("--positions", help="mesh positions "
+                                                  "(default: fem.positions)")] = None,
+    jobs: Annotated[int, typer.Option("--jobs", help="positions solved at once")] = 1,
+):
+    """Finite-element reference STE (gmsh + CalculiX, plane strain contact): DIR/fem_ste.csv."""
+    guard(_fem, config, out, positions, jobs)
+
+
+def _fem(config, out, positions, jobs):
+    import time
+
+    import numpy as np
+
+    from ..case import build_model, fem_settings, load_case
+    from ..fem.reference import fem_ste
+    from ..fem.run import ccx_path, check_gmsh
+    from ..output.files import write_fem_csv
+
+    ccx_path()
+    check_gmsh()
+    case = load_case(config)
+    output_folder(out)
+    n = positions or case.fem.positions
+    if n < 1 or jobs < 1:
+        raise InputError("--positions", "positions and jobs must be at least 1")
+    settings, material = fem_settings(case)
+    model = build_model(case)
+    cycles = np.arange(n) / n
+    t = time.perf_counter()
+    results = fem_ste(model, material, settings, cycles, out, jobs)
+    wall = time.perf_counter() - t
+    rows = [r for r in results if "error" not in r]
+    failed = [r for r in results if "error" in r]
+    for r in failed:
+        console.print(f"position {r['cycle_ratio']:.4f} failed: {r['error']}")
+    if not rows:
+        raise RuntimeError(f"every position failed (errors in {out}/pos_*/error.txt)")
+    write_fem_csv(rows, case.load.torque, out / "fem_ste.csv")
+    s = np.array([r["ste_um"] for r in rows])
+    console.print(f"FE STE over {len(rows)} of {n} positions: mean {s.mean():.4f} µm, "
+                  f"peak-to-peak {np.ptp(s):.4f} µm, min {s.min():.4f}, max {s.max():.4f} "
+                  f"({rows[0]['nodes']} nodes at the first position, {wall:.0f} s)")
+    console.print(f"wrote {out / 'fem_ste.csv'}; decks and results under {out}/pos_*")
+    if failed:
+        console.print(f"{len(failed)} positions failed and are left out of fem_ste.csv "
+                      "(errors in their error.txt); run the same command again to retry them")

@@ -1,0 +1,96 @@
+"""``fuzzygear sweep``: the dynamic transmission error and mesh-force factor against pinion
+speed (sweep.csv, sweep.png).
+"""
+
+import sys
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from ..errors import InputError
+from ..output.atomic import output_folder
+from .common import console, guard, parse_values
+
+
+def sweep(
+    config: Annotated[Path, typer.Argument(help="case TOML file")],
+    speeds: Annotated[str | None, typer.Option(
+        "--speeds", help="pinion speeds, rad/s: 'start:stop:count' or 'w1,w2,...' (default: 11 "
+        "speeds from 0.5 to 1.5 times the linear mesh resonance)")] = None,
+    out: Annotated[Path, typer.Option("--out", help="output folder")] = Path("out/sweep"),
+    settle: Annotated[int, typer.Option("--settle", help="mesh cycles settled at least before "
+                                        "reading; more until the TE repeats to 1 %")] = 30,
+    max_settle: Annotated[int | None, typer.Option(
+        "--max-settle", help="mesh cycles settled at most (default: 4 x --settle)")] = None,
+    read: Annotated[int, typer.Option("--read", help="mesh cycles read")] = 4,
+    workers: Annotated[int | None, typer.Option("--workers", help="speeds run at once "
+                                                "(default: all cores)")] = None,
+    quiet: Annotated[bool, typer.Option("--quiet", help="plain progress lines, no bar")] = False,
+    rtol: Annotated[float | None, typer.Option(
+        "--rtol", help="integrator relative tolerance (default: 1e-5, with LSODA)")] = None,
+):
+    """Dynamic transmission error and mesh-force factor against pinion speed."""
+    guard(_sweep, config, speeds, out, settle, read, workers, quiet, rtol, max_settle)
+
+
+def _sweep(config, speeds, out, settle, read, workers, quiet, rtol, max_settle):
+    import os
+
+    import numpy as np
+
+    from ..case import build_model, dynamic_settings, load_case
+    from ..model.sweep import default_speeds, speed_sweep
+    from ..output import figures
+    from ..output.files import write_sweep_csv
+    from ..study.execution import study_executor
+    from ..study.progress import Progress
+
+    w = None if speeds is None else parse_values(speeds)
+    if w is not None and (w.size == 0 or np.any(w <= 0)):
+        raise InputError("--speeds", "speeds must be positive")
+    if settle < 1 or read < 1:
+        raise InputError("--settle", "settle and read must be at least 1 cycle")
+    if max_settle is not None and max_settle < settle:
+        raise InputError("--max-settle", f"must be at least --settle ({settle}), got {max_settle}")
+    if rtol is not None and not 0 < rtol < 1:
+        raise InputError("--rtol", f"must lie in (0, 1), got {rtol:g}")
+    case = load_case(config)
+    model = build_model(case)
+    if w is None:
+        w = default_speeds(model, dynamic_settings(case))
+        sys.stderr.write(f"speeds {w[0]:.4g}:{w[-1]:.4g}:{w.size} rad/s (around the linear "
+                         "mesh resonance)\n")
+    n = min(workers or os.cpu_count() or 1, w.size)
+    with study_executor(n, preload="fuzzygear.model.sweep") as (ex, where):
+        sys.stderr.write(f"{w.size} speeds {where}\n")
+        bar = Progress(w.size, quiet=quiet, what="speeds")
+        try:
+            res = speed_sweep(model, w, dynamic_settings(case), settle, read,
+                              progress=lambda i, _: bar.advance(i - bar.done), executor=ex,
+                              rtol=rtol, max_settle=max_settle)
+        finally:
+            bar.close()
+    output_folder(out)
+    write_sweep_csv(res, out / "sweep.csv")
+    figures.save(figures.figure_sweep(res), out / "sweep.png")
+    console.print(f"mean mesh stiffness {res.k_mesh:.4e} N/mm, equivalent mass "
+                  f"{res.m_eq:.4e} t: sqrt(k/m) = {res.natural_frequency:.5g} rad/s")
+    console.print(f"settled {res.settled.min()} to {res.settled.max()} mesh cycles before "
+                  f"reading {read}")
+    console.print(f"largest DTE at mesh frequency {res.peak_mesh_frequency:.5g} rad/s "
+                  f"({res.peak_mesh_frequency / res.natural_frequency:.3f} of sqrt(k/m))")
+    if res.peak_at_end:
+        z1 = model.mesh_pair.pinion.teeth
+        sys.stderr.write(f"warning: the largest DTE is at the {res.peak_at_end} speed of the "
+                         "range, so the peak may lie beyond it; the linear resonance is at "
+                         f"pinion speed {res.natural_frequency / z1:.4g} rad/s\n")
+    bad = res.unsettled()
+    if bad.size:
+        i = bad[np.argmax(res.drift[bad])]
+        sys.stderr.write(f"warning: at {bad.size} of the speeds the TE still changes between the "
+                         f"first and last cycle read, by up to {100 * res.drift[i]:.1f} % of its "
+                         f"peak-to-peak (at {res.speeds[i]:.4g} rad/s), after {res.settled[i]} "
+                         "cycles of settling: a larger --max-settle gives their steady state "
+                         "(drift_pct in sweep.csv)\n")
+    console.print(f"wrote {out / 'sweep.csv'} and {out / 'sweep.png'}")
