@@ -73,7 +73,7 @@ def run_study(cfg: StudyConfig, out, executor=None, where="in this process", qui
     replaces the STE model (any picklable callable of the fuzzy parameters' paths); ``fem``
     (cycle_ratio, ste_um) is an FE reference drawn in Fig 5 and set against the fuzzy STE in
     the report. ``locked``: the caller holds ``study_folder(cfg, out)`` already. ``drawer``:
-    ``drawing.helpers(*drawing.OUTPUTS)``, which draw the figures and write the dataset when
+    ``output.drawing.helpers(*drawing.OUTPUTS)``, which draw the figures and write the dataset when
     the runs' curves are small (``HAND_OVER``); otherwise, and by default, processes forked
     from this one write the dataset and draw.
     """
@@ -264,7 +264,7 @@ def _write_outputs(outcome, cfg, out, config_text, quiet, t0, drawer=None):
 
 
 def _drawn(drawer, outcome, cfg, out):
-    """The figures and the dataset by the ``drawer``'s two helpers (``drawing.helpers``): the
+    """The figures and the dataset by the ``drawer``'s two helpers (``output.drawing.helpers``): the
     slowest figure in the first, the other figures in a process it forks, the dataset in the
     second. A large study's curves stay here (``HAND_OVER``): pickled to the helpers, they
     would be held twice; the figures' helper is then handed the result without them and the
@@ -301,7 +301,7 @@ def _influences(outcome):
 
 
 def _write_forked(outcome, cfg, out):
-    """The dataset and Figs 5-8 by processes forked from this one (``drawing.forked``), which
+    """The dataset and Figs 5-8 by processes forked from this one (``output.drawing.forked``), which
     read the curves in place: the dataset's first, then the slowest figure's. This process
     imports neither xarray nor matplotlib (writing the dataset itself took it 2.4 s of a
     5-parameter study here, about 1 s of which importing dask and distributed for no dask
