@@ -1,4 +1,4 @@
-"""The helper process that draws and writes outputs (``fuzzygear.drawing``)."""
+"""The helper process that draws and writes outputs (``fuzzygear.output.drawing``)."""
 
 import os
 import subprocess
@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from fuzzygear import drawing
+from fuzzygear.output import drawing
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -33,7 +33,7 @@ def test_helper_keeps_dask_out():
     arrays apart), and the process that started it still can. (Where dask is imported before
     the fork, the helper has it already, at no cost.)"""
     code = ("import sys\n"
-            "from fuzzygear import drawing\n"
+            "from fuzzygear.output import drawing\n"
             "from tests.test_drawing import _dask_blocked\n"
             "with drawing.helper(()) as ex:\n"
             "    blocked = None if ex is None else ex.submit(_dask_blocked).result()\n"
@@ -86,9 +86,9 @@ def test_a_large_study_writes_its_outputs_from_forked_processes(tmp_path):
 
     cfg = small_study(tmp_path, levels=1, points=2)
     words = _fresh_process(
-        "from fuzzygear import drawing\n"
+        "from fuzzygear.output import drawing\n"
         "from fuzzygear.study import runner\n"
-        "from fuzzygear.study.config import load_study\n"
+        "from fuzzygear.case.study import load_study\n"
         "from tests.test_drawing import _dask_blocked\n"
         f"runner.run_study(load_study({str(cfg)!r}), {str(tmp_path / 'out')!r})\n"
         "print('xarray' in sys.modules, 'matplotlib' in sys.modules,\n"
@@ -109,7 +109,7 @@ def test_outputs_are_written_where_xarray_was_imported_first(tmp_path):
         "import xarray\n"
         "from fuzzygear.cli import app\n"
         "from fuzzygear.study import runner\n"
-        "from fuzzygear.study.config import load_study\n"
+        "from fuzzygear.case.study import load_study\n"
         f"runner.run_study(load_study({str(cfg)!r}), {str(tmp_path / 'forked')!r})\n"
         f"app(['study', {str(cfg)!r}, '--out', {str(tmp_path / 'helpers')!r}, '--quiet'],\n"
         "    standalone_mode=False)\n"

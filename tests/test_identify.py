@@ -5,10 +5,10 @@ import json
 import numpy as np
 import pytest
 
-from fuzzygear.config import build_model
-from fuzzygear.fem.identify import identify, model_ste_um, share_differences
+from fuzzygear.analysis.identify import identify, model_ste_um, share_differences
+from fuzzygear.case import build_model
 from fuzzygear.model import static_ste
-from fuzzygear.output import write_fem_csv
+from fuzzygear.output.files import write_fem_csv
 
 from .conftest import PAPER
 from .test_cli import run

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from fuzzygear.config import build_model, build_pair, load_case
+from fuzzygear.case import build_model, build_pair, load_case
 from fuzzygear.geometry import Gear, GearPair
 from fuzzygear.model import ToothLaw
 from fuzzygear.stiffness import (
@@ -79,7 +79,7 @@ def test_k_phi_gives_the_mean_compliance_of_the_teeth():
 def test_single_pair_stiffness_near_iso_6336():
     """At the pitch point the single-pair stiffness per face width is of the size ISO 6336-1's
     c' gives for this pair (method B, about 12-14 N/(mm um) for these teeth)."""
-    from fuzzygear.params import modal_parameters
+    from fuzzygear.stiffness import modal_parameters
 
     case = load_case(PAPER)
     pair = build_pair(case.geometry)
@@ -101,7 +101,7 @@ def test_analytic_keys_in_a_config(tmp_path):
 
 
 def test_fuzzy_spread_around_the_values_from_geometry(tmp_path):
-    from fuzzygear.study.config import load_study
+    from fuzzygear.case.study import load_study
     from fuzzygear.study.model import SteModel
 
     text = PAPER.read_text().replace("k_phi = 1.15e7", 'k_phi = "analytic"').replace(

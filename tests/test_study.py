@@ -12,8 +12,8 @@ import numpy as np
 import pytest
 import xarray as xr
 
+from fuzzygear.case.study import load_study
 from fuzzygear.fuzzy import transformation_method
-from fuzzygear.study.config import load_study
 from fuzzygear.study.model import SteModel
 from fuzzygear.study.runner import run_study
 
@@ -312,7 +312,7 @@ def test_a_run_is_timed_only_where_the_choice_of_workers_waits_on_it():
 def test_law_values_replaced_in_the_built_model_equal_a_rebuilt_config():
     """SteModel replaces law and load values in the case's built model (no config rebuild):
     the curve must be the one the config route gives, bit for bit, beside a geometry value."""
-    from fuzzygear.config import solve_ste
+    from fuzzygear.solve import solve_ste
 
     case = load_study(PAPER).case
     model = SteModel.from_case(case)
@@ -345,11 +345,11 @@ def test_a_chunk_of_runs_in_one_call_equals_each_run_alone():
 
 
 def test_the_dataset_is_netcdf4_and_holds_every_run(tmp_path):
-    from fuzzygear.study import export
+    from fuzzygear.output import dataset
 
     cfg = load_study(small_study(tmp_path))
     small = run_study(cfg, tmp_path / "a", outputs=False)
-    a = export.write_dataset(small, cfg, tmp_path / "a.nc")
+    a = dataset.write_dataset(small, cfg, tmp_path / "a.nc")
     with xr.open_dataset(a) as da:
         assert da.attrs["fingerprint"] == cfg.fingerprint()
         assert np.array_equal(da.ste_um.values, small.result.outputs, equal_nan=True)

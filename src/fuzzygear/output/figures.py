@@ -6,7 +6,7 @@ import matplotlib
 import numpy as np
 from matplotlib.figure import Figure
 
-from .cycle import membership_at, period, runs_by_level, value_at  # noqa: F401 (the plots' API)
+from .curves import membership_at, period, runs_by_level, value_at  # noqa: F401 (the figures' API)
 
 
 def subplots(*args, figsize=(7, 4), **kw):
@@ -84,6 +84,22 @@ def plot_shares_along_path(cycle_ratio, shares, ax=None, label="", **kw):
     return ax
 
 
+def figure_compare(cycle_ratio, model_um, fem_um, model_shares, fem_shares):
+    """MUBOCO-PR against the FE (``fuzzygear compare``): the STE (µm) of each along the mesh
+    cycle above, their load shares along the path of contact below (``plot_shares_along_path``;
+    shares as {pair k: (N,) array})."""
+    fig, (ax, ax2) = subplots(2, 1, figsize=(7, 7))
+    ax.plot(cycle_ratio, model_um, "o-", label="MUBOCO-PR")
+    ax.plot(cycle_ratio, fem_um, "kx--", label="FEM (CalculiX)")
+    ax.set_xlabel("mesh cycle ratio")
+    ax.set_ylabel("STE (µm)")
+    ax.legend()
+    plot_shares_along_path(cycle_ratio, model_shares, ax=ax2, label="MUBOCO-PR", marker="o")
+    plot_shares_along_path(cycle_ratio, fem_shares, ax=ax2, label="FEM (CalculiX)", color="k",
+                           marker="x", linestyle="--")
+    return fig
+
+
 def plot_tooth(gear, ax=None, **kw):
     """Outline of one tooth in its own frame (mm)."""
     ax = _axes(ax, (5, 5))
@@ -121,7 +137,7 @@ def plot_runs(res, cycle_ratio, ax=None, fem=None, max_runs=400, runs=None):
     lowest or highest STE at some position, and an even spread of the others (the title says
     how many were drawn); a hundred thousand curves would take most of a study's time to draw
     and show no more (2000 a level took 2.7 s of a 4-parameter study's 17, 400 take 0.7).
-    ``runs``: ``cycle.runs_by_level(res, max_runs)`` computed already (then ``res`` need not
+    ``runs``: ``curves.runs_by_level(res, max_runs)`` computed already (then ``res`` need not
     hold the runs' curves)."""
     from matplotlib.collections import LineCollection
 
