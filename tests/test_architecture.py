@@ -19,14 +19,16 @@ LAYERS = {
     "geometry": {"errors"},
     "model": {"geometry", "errors"},
     "stiffness": {"geometry", "model", "errors"},
-    "fem": {"geometry", "model", "errors"},
-    "case": {"geometry", "model", "stiffness", "fem", "fuzzy", "errors"},
-    "solve": {"case", "model", "fem", "errors"},
+    # the solvers write their own results and caches whole (output.atomic: stdlib only)
+    "fem": {"geometry", "model", "output.atomic", "errors"},
+    "ltca": {"geometry", "model", "fem", "output.atomic", "errors"},
+    "case": {"geometry", "model", "stiffness", "fem", "ltca", "fuzzy", "errors"},
+    "solve": {"case", "model", "fem", "ltca", "errors"},
     "output": {"case", "fuzzy", "model", "processes", "errors"},
     "study": {"case", "solve", "fuzzy", "model", "output", "processes", "errors"},
-    "analysis": {"case", "solve", "model", "fem", "stiffness", "output", "errors"},
-    "commands": {"errors", "processes", "fuzzy", "geometry", "model", "stiffness", "fem", "case",
-                 "solve", "output", "study", "analysis"},
+    "analysis": {"case", "solve", "model", "fem", "ltca", "stiffness", "output", "errors"},
+    "commands": {"errors", "processes", "fuzzy", "geometry", "model", "stiffness", "fem", "ltca",
+                 "case", "solve", "output", "study", "analysis"},
     "cli": {"commands", "output.terminal", "errors"},
 }
 MAX_LINES = 500

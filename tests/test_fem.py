@@ -78,7 +78,7 @@ def test_mirror_image_positions_agree(two_positions):
 def test_load_steps_that_all_overshoot_still_bracket(two_positions, fe_case, tmp_path):
     """fem.step_factors whose rotations all carry more than the torque: steps are added until
     two straddle it, and the STE is the one the default steps give."""
-    from fuzzygear.config import fem_settings, validate
+    from fuzzygear.case import fem_settings, validate
     from fuzzygear.fem.reference import solve_position
 
     model, (good, _) = two_positions

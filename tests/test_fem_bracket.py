@@ -85,7 +85,7 @@ def test_steps_that_never_reach_the_target_are_refused_not_extrapolated(monkeypa
                                                                          paper_case):
     """A position whose moments never straddle the target is an error naming it, and no
     result.json is written."""
-    from fuzzygear.config import build_model, fem_settings
+    from fuzzygear.case import build_model, fem_settings
     from fuzzygear.fem import reference
 
     def flat(model, material, settings, mesh, teeth, betas, deck):  # a contact that slips off
@@ -108,7 +108,7 @@ def test_steps_that_never_reach_the_target_are_refused_not_extrapolated(monkeypa
 def test_a_stored_result_that_was_extrapolated_is_recomputed(monkeypatch, tmp_path, paper_case):
     """result.json of an earlier version whose steps did not straddle the target is not reused:
     the position is solved again, by steps that do."""
-    from fuzzygear.config import build_model, fem_settings
+    from fuzzygear.case import build_model, fem_settings
     from fuzzygear.fem import reference
 
     model = build_model(paper_case)

@@ -22,9 +22,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ..atomic import write_text
 from ..errors import InputError
 from ..model import MubocoPR, static_ste
+from ..output.atomic import write_text
 from . import bracket
 from .deck import Material, rotation_steps, write_deck
 from .mesh import MeshSizes, gear_pair_mesh, modified_sides
