@@ -1,0 +1,120 @@
+"""The compliance between the candidate contacts of each position, from the two gears'
+influence coefficients, and the near field of each contact (mm/N).
+
+A contact's location on a gear is a point of its flank (a roll length) or its tip corner with
+the force's direction there; the gear's coefficients at that tooth offset and pair of flanks
+(``Influence.entry``) are interpolated to it: cubic in the roll length between the load points
+(a cubic spline along the loaded flank's own points for a contact with itself). The pair's
+compliance is the sum of its two gears', over E b.
+
+The near field: the coefficients are the mean normal displacement under an elliptical patch of
+half-width a0 (``Influence.patch``), where the contact is one of its Hertzian half-width a.
+On a half-plane of plane-strain modulus E' = E / (1 - nu^2), an elliptical pressure of
+resultant w per unit face width displaces the surface at its centre by 2 w / (pi E') ln(a0 / a)
+more under a half-width a than under a0, and its centre by w / (2 pi E') more than its mean
+(Johnson, Contact Mechanics, 1985, sections 2.8 and 5.6; the surface inside a Hertzian contact is
+the parabola d - x^2 / (2 R), its mean d - a^2 / (8 R)). With
+a = sqrt(8 w R (1 - nu^2) / (pi E)) for two bodies of one material and R the relative radius of
+curvature (a flank's is its roll length), each flank side of a contact adds the secant compliance
+(1 - nu^2) / (pi E b) (2 ln(a0 / a) + 1/2). Near a tip corner the contact's zone is cut by the
+tooth's edge: with the pressure confined to one side of it, the same load needs a larger
+approach (``edge``; up to 1.116 w / (pi E*) with the edge at the contact's centre, which is
+how a contact passes from the flank to the corner: a tip-corner contact takes that law with its
+tip's roll length). The half-plane model, the FE coefficients of patches clear of the corner
+(continued to it with their slope) and this edge term together leave the reference pair's
+positions where a pair touches at a tip within 0.3 % of the FE (before: 1.4 % too stiff).
+"""
+
+import numpy as np
+from scipy.interpolate import CubicSpline
+
+
+class Tables:
+    """One gear's coefficients as the assembly reads them: ``block[k, r, l]`` the reading side
+    r's point set of tooth k under the load side l's loads of tooth 0 (sides 0: drive, 1:
+    back), and the spline of the loaded flank's own coefficients along its roll."""
+
+    def __init__(self, influence):
+        inf = influence
+        z, m = inf.plus.shape[0], inf.plus.shape[1]
+        self.n, self.z, self.roll = m - 2, z, inf.roll
+        self.block = np.empty((z, 2, 2, m, m))
+        for k in range(z):
+            for r, rs in enumerate((1, -1)):
+                for ll, ls in enumerate((1, -1)):
+                    self.block[k, r, ll] = inf.entry(k, rs, ls)
+        self.own = CubicSpline(inf.roll, np.diag(inf.plus[0])[:self.n])
+        self.patch = inf.patch
+
+    def weights(self, roll, corner):
+        """(indices, weights) (..., 4) of a location in the point set: the cubic Lagrange
+        weights of the four load points around a roll length, continued with their slope beyond
+        the first and last point, or a corner's x and y components (where ``roll`` is NaN)."""
+        n, x = self.n, self.roll
+        r = np.nan_to_num(roll, nan=x[0])
+        inside = np.clip(r, x[0], x[-1])
+        idx = np.clip(np.searchsorted(x, inside) - 2, 0, n - 4)[..., None] + np.arange(4)
+        xs = x[idx]
+        w, dw = np.ones(idx.shape), np.zeros(idx.shape)
+        for a in range(4):
+            for c in range(4):
+                if c == a:
+                    continue
+                w[..., a] *= (inside - xs[..., c]) / (xs[..., a] - xs[..., c])
+                term = 1.0 / (xs[..., a] - xs[..., c])
+                for b in range(4):
+                    if b not in (a, c):
+                        term = term * (inside - xs[..., b]) / (xs[..., a] - xs[..., b])
+                dw[..., a] += term
+        w += (r - inside)[..., None] * dw
+        at_corner = np.isnan(roll)[..., None]
+        cw = np.concatenate([corner, np.zeros(corner.shape)], axis=-1)
+        cidx = np.broadcast_to(np.array([n, n + 1, n, n]), idx.shape)
+        return np.where(at_corner, cidx, idx), np.where(at_corner, cw, w)
+
+
+def body_entries(tab: Tables, tooth, side, roll, corner):
+    """This gear's coefficients between the candidates of each position, (P, m, m): ``tooth``,
+    ``side`` (0 drive, 1 back), ``roll`` (mm, NaN at a corner), ``corner`` (P, m, 2): each
+    candidate's location."""
+    idx, w = tab.weights(roll, corner)  # (P, m, 4)
+    size = tab.block.shape[-1]
+    k = (tooth[:, :, None] - tooth[:, None, :]) % tab.z
+    head = ((k * 2 + side[:, :, None]) * 2 + side[:, None, :]) * size  # (P, m, m)
+    flat = ((head[..., None, None] + idx[:, :, None, :, None]) * size
+            + idx[:, None, :, None, :])  # (P, m, m, 4, 4)
+    vals = tab.block.reshape(-1)[flat]
+    out = (vals * w[:, :, None, :, None] * w[:, None, :, None, :]).sum(axis=(-1, -2))
+    # a contact with itself on a flank: the spline along the loaded flank's own points
+    p = np.arange(k.shape[1])
+    flank = ~np.isnan(roll)
+    out[:, p, p] = np.where(flank, tab.own(np.nan_to_num(roll, nan=tab.roll[0])), out[:, p, p])
+    return out
+
+
+def edge(x):
+    """The extra approach of a half-plane line contact whose zone is cut by an edge at ``x``
+    Hertzian half-widths from its centre, in units of w / (pi E*) (1/E* = 2 (1 - nu^2) / E:
+    the pair's): 1.116 with the edge at the centre, none beyond one half-width. Fitted within
+    0.003 to 21 solutions of the discretised problem (elements of 0.004 a; the same problem as
+    ``tests/test_ltca_near_field.py`` solves), x in [0, 1]."""
+    u = 1.0 - np.clip(x, 0.0, 1.0)
+    return u * u * (1.0241 + 0.0926 * u)
+
+
+def near_field(roll1, roll2, force, pair, E, nu, b, patch):
+    """The secant compliance (mm/N) each contact adds at ``force`` (N), at its roll lengths on
+    the driver's and the driven flank (mm; a tip corner's is its tip's): the module
+    docstring's Hertzian law on both sides, and the edge's where the contact's zone reaches a
+    tip corner (``edge``; the flank arc length from the contact to each corner, over the
+    half-width)."""
+    es = E / (1.0 - nu**2)
+    w = np.maximum(force, 1e-6) / b
+    radius = roll1 * roll2 / (roll1 + roll2)
+    a = np.sqrt(8.0 * w * radius / (np.pi * es))
+    hertz = 2.0 * (2.0 * np.log(patch / a) + 0.5)
+    cut = 0.0
+    for g, s in ((pair.pinion, roll1), (pair.gear, roll2)):
+        tip = g.base_radius * g.tip_roll
+        cut = cut + edge((tip * tip - s * s) / (2.0 * g.base_radius) / a)
+    return (hertz + 2.0 * cut) / (np.pi * es * b)

@@ -1,0 +1,125 @@
+"""The loaded static transmission error of a gear pair by the tooth contact analysis (mm, N,
+rad; STE in um).
+
+At each position the driver is at its angle and the driven gear at its rigid touching angle
+(TE = 0); the candidates' gaps (``candidates``) and their compliance from both gears' influence
+coefficients (``cache``, ``compliance``) make the contact problem (``lcp``), whose lag beta of
+the driven hub carrying the torque gives ``TE = rb2 beta``, the same quantity as the
+finite-element reference's: both hubs are where the coefficients hold them, so the bodies'
+twist is in it. Mesh cycle ratio and pair numbering are MUBOCO-PR's (``model.statics``), so the
+result is a ``SteResult`` and ``ste.csv`` keeps its columns.
+"""
+
+from functools import lru_cache
+
+import numpy as np
+
+from ..model.statics import SteResult, tooth_window
+from . import cache, lcp
+from .candidates import TIP1, TIP2, candidates
+from .compliance import Tables, body_entries, near_field
+from .system import LtcaModel
+
+GAP_REACH = 0.05  # mm: candidates apart by more at the rigid position are left out, then checked
+BLOCK = 4096  # positions solved together (a revolution's 97,088 in blocks)
+
+
+@lru_cache(maxsize=32)
+def _tables(inf) -> Tables:
+    return Tables(inf)
+
+
+def influences(model: LtcaModel):
+    """The driver's and the driven gear's ``compliance.Tables`` (in the solver's roles)."""
+    p = model.mesh_pair
+    s = model.settings.resolved(p.pinion.module)
+    return tuple(_tables(cache.gear_influence(g, r, model.nu, s))
+                 for g, r in zip((p.pinion, p.gear), model.mesh_bores, strict=True))
+
+
+def ltca_ste(model: LtcaModel, positions: int = 64, cycle=None, cycles: int = 1) -> SteResult:
+    """The loaded STE at ``positions`` equally spaced points of one mesh cycle, or at the cycle
+    ratios ``cycle``, over ``cycles`` mesh cycles (each with its own teeth: their deviations
+    differ). The first call for a gear computes its influence coefficients (seconds); later
+    calls, here or in any process of this machine, reuse them.
+
+    Raises
+    ------
+    RuntimeError
+        Naming the first position whose contact problem did not settle.
+    """
+    p = model.mesh_pair
+    if cycle is None:
+        if positions < 2:
+            raise ValueError("positions must be >= 2")
+        cycle = np.arange(positions) / positions
+    base = np.asarray(cycle, float)
+    total = np.concatenate([base + n for n in range(cycles)]) if cycles > 1 else base
+    n_of = np.floor(total + 1e-12).astype(int) if cycles > 1 else np.zeros(base.size, int)
+    kmin, kmax = tooth_window(model, float(base.min()), float(base.max()))
+    nk = kmax - kmin + 1
+    theta1 = p.pinion_angle_at_start + (total - n_of) * 2.0 * np.pi / p.pinion.teeth
+    tabs = influences(model)
+    force = np.zeros((total.size, 2 * nk))
+    beta = np.zeros(total.size)
+    kinds = np.zeros((total.size, 2 * nk), int)
+    for start in range(0, total.size, BLOCK):
+        rows = slice(start, start + BLOCK)
+        cand = candidates(p, model.mesh_flanks, theta1[rows], n_of[rows], kmin, nk)
+        force[rows], beta[rows] = _solve(model, tabs, cand, kmin, nk)
+        kinds[rows] = np.where(force[rows] > 0, cand.kind, 0)
+    rb1, rb2 = p.pinion.base_radius, p.gear.base_radius
+    te = rb2 * beta
+    return SteResult(
+        cycle_ratio=total, te=te, theta1=theta1 + n_of * 2.0 * np.pi / p.pinion.teeth,
+        theta2=-theta1 * rb1 / rb2 - n_of * 2.0 * np.pi / p.gear.teeth + beta,
+        teeth=np.arange(kmin, kmax + 1), force=force[:, 0::2], back_force=force[:, 1::2],
+        kind=kinds[:, 0::2], penetration=np.zeros((total.size, nk)),
+        iterations=np.ones(total.size, int), torque=float(model.torque),
+        mesh_cycle=n_of if cycles > 1 else None, teeth_per_gear=(p.pinion.teeth, p.gear.teeth))
+
+
+def _solve(model, tabs, cand, kmin, nk):
+    """Forces on every slot (P, 2 nk) and the lags (P,) of one block of positions."""
+    valid = cand.kind > 0
+    reach = GAP_REACH
+    while True:
+        use = valid & (cand.gap < reach)
+        F, beta = _solve_subset(model, tabs, cand, kmin, nk, use)
+        # a candidate left out must stay apart: else solve again with it in
+        missed = valid & ~use & (cand.gap - cand.arm * beta[:, None] < 0.5 * reach)
+        if not missed.any():
+            return F, beta
+        reach = float(np.max(cand.gap[missed])) + GAP_REACH
+
+
+def _solve_subset(model, tabs, cand, kmin, nk, use):
+    p = model.mesh_pair
+    m = max(int(use.sum(axis=1).max()), 1)
+    order = np.argsort(~use, axis=1, kind="stable")[:, :m]  # the used slots first, in order
+    take = np.take_along_axis
+    sel = take(use, order, 1)
+    kind, gap, arm = (take(a, order, 1) for a in (cand.kind, cand.gap, cand.arm))
+    roll1, roll2 = take(cand.roll1, order, 1), take(cand.roll2, order, 1)
+    corner = take(cand.corner, order[..., None], 1)
+    slot = order
+    k = kmin + slot // 2
+    side = slot % 2
+    tooth2 = np.where(side == 1, 1 - k, -k)
+    b = min(p.pinion.face_width, p.gear.face_width)
+    zero = np.zeros_like(corner)
+    g1 = body_entries(tabs[0], k, side, np.where(kind == TIP1, np.nan, roll1),
+                      np.where((kind == TIP1)[..., None], corner, zero))
+    g2 = body_entries(tabs[1], tooth2, side, np.where(kind == TIP2, np.nan, roll2),
+                      np.where((kind == TIP2)[..., None], corner, zero))
+    C = (g1 + g2) / (model.E * b)
+    s = model.settings.resolved(p.pinion.module)
+
+    def near(F):
+        return near_field(roll1, roll2, F, p, model.E, model.nu, b, s.patch)
+
+    g = np.where(sel, gap, np.inf)
+    F, beta, _ = lcp.solve(C, g, np.where(sel, arm, 0.0), model.torque, near)
+    out = np.zeros(use.shape)
+    np.put_along_axis(out, order, np.where(sel, F, 0.0), 1)
+    return out, beta

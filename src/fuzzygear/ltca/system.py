@@ -1,0 +1,82 @@
+"""A gear pair as the loaded tooth contact analysis sees it (mm, N, MPa, rad)."""
+
+from dataclasses import dataclass, field
+
+from ..errors import InputError
+from ..geometry import GearPair
+
+
+@dataclass(frozen=True)
+class LtcaSettings:
+    """How finely the influence coefficients are computed, relative to the module m where not
+    given: ``patch`` the loads' half-width (default m / 15: 0.2 mm at m = 3), ``flank_size``
+    the element size on the loaded flank (default half the patch), ``points`` the load points
+    on the flank, ``near_size``, ``far_size`` and ``body_size`` the elements elsewhere
+    (defaults m / 12, m / 3 and 2 m / 3)."""
+
+    patch: float | None = None
+    flank_size: float | None = None
+    points: int = 24
+    near_size: float | None = None
+    far_size: float | None = None
+    body_size: float | None = None
+
+    def resolved(self, module: float) -> "LtcaSettings":
+        """Every size in mm for a pair of module ``module``."""
+        patch = self.patch or module / 15.0
+        return LtcaSettings(patch, self.flank_size or 0.5 * patch, self.points,
+                            self.near_size or module / 12.0,
+                            self.far_size or module / 3.0,
+                            self.body_size or 2.0 * module / 3.0)
+
+
+@dataclass(frozen=True)
+class LtcaModel:
+    """Parameters
+    ----------
+    pair : GearPair
+    torque : float
+        Resisting torque on the driven gear, N mm.
+    bore_radius : (float, float)
+        Hub radii of the pinion and the gear, mm: each held there.
+    E, nu : float
+        Young's modulus (MPa) and Poisson's ratio of both gears.
+    driver : {"pinion", "gear"}
+    flanks : (FlankSpec, FlankSpec) or None
+        The pinion's and the gear's flank modifications and deviations.
+    settings : LtcaSettings
+    """
+
+    pair: GearPair
+    torque: float
+    bore_radius: tuple
+    E: float = 206000.0
+    nu: float = 0.3
+    driver: str = "pinion"
+    flanks: tuple | None = None
+    settings: LtcaSettings = field(default_factory=LtcaSettings)
+
+    def __post_init__(self):
+        if self.driver not in ("pinion", "gear"):
+            raise InputError("load.driver", f"must be 'pinion' or 'gear', got {self.driver!r}")
+        for side, g, r in zip(("pinion", "gear"), (self.pair.pinion, self.pair.gear),
+                              self.bore_radius, strict=True):
+            if r is None or not 0 < r < g.root_radius:
+                raise InputError("geometry.bore_radius", f"the loaded tooth contact analysis "
+                                 f"holds each gear at its hub: give the {side}'s hub radius, "
+                                 f"inside its root circle ({g.root_radius:g} mm), got {r}")
+
+    @property
+    def mesh_pair(self) -> GearPair:
+        """The pair in the solver's roles: the driver first."""
+        return self.pair if self.driver == "pinion" else self.pair.swapped()
+
+    @property
+    def mesh_flanks(self):
+        if self.flanks is None:
+            return None
+        return self.flanks if self.driver == "pinion" else self.flanks[::-1]
+
+    @property
+    def mesh_bores(self):
+        return self.bore_radius if self.driver == "pinion" else self.bore_radius[::-1]
