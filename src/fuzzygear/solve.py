@@ -4,7 +4,7 @@ returns the case's STE. A new solver is one entry of ``SOLVERS`` here and one va
 this module.
 """
 
-from .case.build import build_model, dynamic_settings, fem_settings, solver_cycles
+from .case.build import build_model, dynamic_settings, fem_settings, ltca_model, solver_cycles
 from .case.schema import CaseConfig
 from .errors import InputError
 from .model import MubocoPR, static_ste
@@ -37,7 +37,16 @@ def _fem(case: CaseConfig, model: MubocoPR):
     return fem_study_ste(model, material, settings, case.fem.study_positions)
 
 
-SOLVERS = {"static": _static, "dynamic": _dynamic, "fem": _fem}
+def _ltca(case: CaseConfig, model: MubocoPR):
+    """The loaded tooth contact analysis over ``solver.cycles`` mesh cycles (``SteResult``),
+    of ``model``'s pair, load and flanks."""
+    from .ltca import ltca_ste
+
+    s = case.solver
+    return ltca_ste(ltca_model(case, model), s.positions, cycles=solver_cycles(case))
+
+
+SOLVERS = {"static": _static, "dynamic": _dynamic, "fem": _fem, "ltca": _ltca}
 
 
 def solve_ste(case: CaseConfig, kind=None):

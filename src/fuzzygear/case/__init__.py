@@ -16,6 +16,7 @@ from .build import (
     build_pair,
     dynamic_settings,
     fem_settings,
+    ltca_model,
     solver_cycles,
 )
 from .reader import leaf_paths, load_case, read_toml
@@ -24,6 +25,6 @@ from .validate import validate
 
 __all__ = [
     "CaseConfig", "bore_radii", "build_body", "build_flanks", "build_model", "build_pair",
-    "dynamic_settings", "fem_settings", "leaf_paths", "load_case", "read_toml", "solver_cycles",
-    "validate",
+    "dynamic_settings", "fem_settings", "leaf_paths", "load_case", "ltca_model", "read_toml",
+    "solver_cycles", "validate",
 ]

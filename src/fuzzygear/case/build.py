@@ -174,3 +174,18 @@ def fem_settings(case: CaseConfig):
                       f.far_size, f.body_size)
     settings = FemSettings(bore, sizes, f.penalty, tuple(f.step_factors))
     return settings, Material(case.material.E, case.material.nu)
+
+
+def ltca_model(case: CaseConfig, model=None):
+    """The case as the loaded tooth contact analysis sees it (``ltca.LtcaModel``); ``model``:
+    the case's MUBOCO-PR model when the caller has built it (a study's run replaces its torque
+    there), whose pair, load and flanks it takes."""
+    from ..ltca.system import LtcaModel, LtcaSettings
+
+    model = model or build_model(case)
+    radii = bore_radii(case.geometry, model.pair)
+    if None in radii:
+        raise InputError("geometry.bore_radius", "missing: the loaded tooth contact analysis "
+                         "holds the gears at their hubs; give the hub radius (mm)")
+    return LtcaModel(model.pair, float(model.torque), radii, case.material.E, case.material.nu,
+                     model.driver, model.flanks, LtcaSettings(**case.ltca.model_dump()))

@@ -83,7 +83,8 @@ _DOC = {
     "material.density": ("t/mm^3", "density (dynamics)"),
     "load.torque": ("N mm", "resisting torque on the driven gear"),
     "load.driver": ("-", "\"pinion\" or \"gear\" drives"),
-    "solver.kind": ("-", "\"static\", \"dynamic\", or \"fem\" (a study of the FE model)"),
+    "solver.kind": ("-", "\"static\" or \"dynamic\" (MUBOCO-PR), \"ltca\" (loaded tooth "
+                         "contact analysis), or \"fem\" (a study of the FE model)"),
     "solver.positions": ("-", "positions per mesh cycle"),
     "solver.cycles": ("-", "mesh cycles solved: a number, or \"revolution\" (lcm(z1, z2), the "
                            "hunting-tooth period)"),
@@ -107,9 +108,15 @@ _DOC = {
     "fem.body_size": ("mm", "element size in the gear bodies"),
     "fem.penalty": ("N/mm^3", "contact penalty: pressure per overclosure"),
     "fem.positions": ("-", "positions of `fuzzygear fem`"),
-    "fem.step_factors": ("-", "hub rotations as multiples of the model's estimate; must "
-                              "bracket the torque"),
+    "fem.step_factors": ("-", "the first hub rotations, as multiples of MUBOCO-PR's "
+                              "estimate; more are added until two bracket the torque"),
     "fem.study_positions": ("-", "cycle ratios a study with solver.kind = \"fem\" evaluates"),
+    "ltca.patch": ("mm", "half-width of the influence coefficients' unit loads (default m / 15)"),
+    "ltca.flank_size": ("mm", "element size on the loaded flank (default half the patch)"),
+    "ltca.points": ("-", "load points on the flank"),
+    "ltca.near_size": ("mm", "element size on the neighbouring teeth's flanks (default m / 12)"),
+    "ltca.far_size": ("mm", "element size on the other teeth (default m / 3)"),
+    "ltca.body_size": ("mm", "element size in the gear body (default 2 m / 3)"),
     "fuzzy.levels": ("-", "membership levels mu_j = j/levels"),
     "fuzzy.scheme": ("-", "\"general\", \"reduced\", \"grid\", \"extended\" or "
                           "\"adaptive\""),

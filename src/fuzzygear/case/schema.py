@@ -170,9 +170,10 @@ class FemSection(_Section):
     body_size: float = Field(8.0, gt=0)
     penalty: float = Field(1e8, gt=0)
     positions: int = Field(16, ge=1, le=512)
-    # prescribed hub rotations as multiples of the MUBOCO-PR estimate: they must bracket the
-    # load torque (the FE pair, with elastic bodies, is more compliant than the model)
-    step_factors: list[float] = Field([2.0, 3.0], min_length=2, max_length=8)
+    # the first prescribed hub rotations, as multiples of the MUBOCO-PR estimate; more are
+    # added until two bracket the load torque (fem.bracket). The default suits stiffnesses
+    # from the geometry, within about 10 % of the FE
+    step_factors: list[float] = Field([0.9, 1.3], min_length=2, max_length=8)
     # the cycle ratios a study evaluates with solver.kind = "fem"
     study_positions: list[float] = Field([0.2], min_length=1, max_length=64)
 
@@ -184,8 +185,23 @@ class FemSection(_Section):
         return f
 
 
+_SIZE = Annotated[float, Field(gt=0)] | None
+
+
+class LtcaSection(_Section):
+    """The loaded tooth contact analysis: its influence coefficients' load and mesh sizes (mm;
+    unset: relative to the module, ``ltca.system.LtcaSettings``) and load points."""
+
+    patch: _SIZE = None
+    flank_size: _SIZE = None
+    points: int = Field(24, ge=8, le=200)
+    near_size: _SIZE = None
+    far_size: _SIZE = None
+    body_size: _SIZE = None
+
+
 class SolverSection(_Section):
-    kind: Literal["static", "dynamic", "fem"] = "static"
+    kind: Literal["static", "dynamic", "fem", "ltca"] = "static"
     positions: int = Field(64, ge=2, le=100000)
     cycles: Annotated[int, Field(ge=1, le=10000)] | Literal["revolution"] = 1
     xtol: float = Field(1e-10, gt=0)
@@ -202,6 +218,7 @@ class CaseConfig(_Section):
     solver: SolverSection = SolverSection()
     dynamics: DynamicsSection = DynamicsSection()
     fem: FemSection = FemSection()
+    ltca: LtcaSection = LtcaSection()
 
     @model_validator(mode="after")
     def _cycles(self):

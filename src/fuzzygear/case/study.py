@@ -116,11 +116,10 @@ class StudyConfig(CaseConfig):
                 for p, fp in self.fuzzy.parameters.items()}
 
     def fingerprint(self) -> str:
-        """Hash of everything that decides the evaluations: not the [study] output options, not
-        [fem] unless the FE is the evaluated model, not [dynamics] unless the solver is the
-        dynamic one."""
-        skip = ({"study"} | ({"fem"} if self.solver.kind != "fem" else set())
-                | ({"dynamics"} if self.solver.kind != "dynamic" else set()))
+        """Hash of everything that decides the evaluations: not the [study] output options, and
+        not a solver's own section ([fem], [dynamics], [ltca]) unless it is the study's."""
+        own = {"fem": "fem", "dynamic": "dynamics", "ltca": "ltca"}
+        skip = {"study"} | {sec for kind, sec in own.items() if self.solver.kind != kind}
         data = _without_later_defaults(self.model_dump(exclude=skip))
         return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()[:16]
 

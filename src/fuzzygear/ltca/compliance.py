@@ -20,9 +20,10 @@ curvature (a flank's is its roll length), each flank side of a contact adds the 
 tooth's edge: with the pressure confined to one side of it, the same load needs a larger
 approach (``edge``; up to 1.116 w / (pi E*) with the edge at the contact's centre, which is
 how a contact passes from the flank to the corner: a tip-corner contact takes that law with its
-tip's roll length). The half-plane model, the FE coefficients of patches clear of the corner
-(continued to it with their slope) and this edge term together leave the reference pair's
-positions where a pair touches at a tip within 0.3 % of the FE (before: 1.4 % too stiff).
+tip's roll length). With the FE coefficients of patches clear of the corner continued to it
+with their slope, this edge term takes the reference pair's positions where a pair touches at a
+tip from 1.4 % to 0.7 % stiffer than the FE (the tooth's corner is a wedge, not a half-plane:
+part of its compliance at the scale of the contact is not in either).
 """
 
 import numpy as np
