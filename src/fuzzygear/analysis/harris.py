@@ -32,17 +32,28 @@ class HarrisMap:
         return float(self.torques[int(np.argmin(self.peak_to_peak_um[i]))])
 
 
-def harris_map(case, torques, reliefs, positions=None) -> HarrisMap:
+def harris_map(case, torques, reliefs, positions=None, solver="static") -> HarrisMap:
     """Peak-to-peak and mean STE of ``case`` at every torque (N mm) for every tip relief
-    (mm)."""
+    (mm), by MUBOCO-PR's quasi-static solver (``solver = "static"``) or the loaded tooth
+    contact analysis (``"ltca"``: one set of influence coefficients serves every relief and
+    torque)."""
     n = positions or case.solver.positions
     pp = np.zeros((len(reliefs), len(torques)))
     mean = np.zeros_like(pp)
     for i, r in enumerate(reliefs):
-        model = build_model(case.with_values({"geometry.pinion.tip_relief": float(r),
-                                              "geometry.gear.tip_relief": float(r)}))
+        relieved = case.with_values({"geometry.pinion.tip_relief": float(r),
+                                     "geometry.gear.tip_relief": float(r)})
+        model = build_model(relieved)
+        if solver == "ltca":
+            from ..case.build import ltca_model
+            from ..ltca import ltca_ste
+
+            model = ltca_model(relieved, model)
         for j, t in enumerate(torques):
-            s = static_ste(_loaded(model, t), n, case.solver.xtol, case.solver.max_iter)
+            if solver == "ltca":
+                s = ltca_ste(_loaded(model, t), n)
+            else:
+                s = static_ste(_loaded(model, t), n, case.solver.xtol, case.solver.max_iter)
             pp[i, j], mean[i, j] = np.ptp(s.ste_um), s.ste_um.mean()
     return HarrisMap(np.asarray(torques, float), np.asarray(reliefs, float), pp, mean,
                      float(case.load.torque))

@@ -65,16 +65,26 @@ class Identification:
 def identify(model: MubocoPR, cycle, fem_um, which=("k_phi",)) -> Identification:
     """Least squares on the STE over the mesh cycle: the parameters in ``which`` (of
     ``PARAMETERS``) that make MUBOCO-PR match the FE STE, starting from ``model``'s."""
+    return identify_curves(model, [(model.torque, cycle, fem_um)], which)
+
+
+def identify_curves(model: MubocoPR, curves, which=("k_phi",)) -> Identification:
+    """``identify`` on several reference curves at once, [(torque (N mm), cycle ratios, STE
+    (um)), ...]: one least-squares problem over all their positions (``model_um`` the fitted
+    model's STE, the curves' one after another)."""
     paths = [PARAMETERS[w][0] for w in which]
     logs = [PARAMETERS[w][3] for w in which]
     start = [getattr(getattr(model, PARAMETERS[w][1]), PARAMETERS[w][2]) for w in which]
     x0 = np.array([np.log(v) if lg else v for v, lg in zip(start, logs, strict=True)])
+    loaded = [(replace(model, torque=float(t)), np.asarray(c, float), np.asarray(um, float))
+              for t, c, um in curves]
+    target = np.concatenate([um for *_, um in loaded])
 
     def values(x):
         return {p: float(np.exp(v) if lg else v) for p, v, lg in zip(paths, x, logs, strict=True)}
 
     def residual(x):
-        return model_ste_um(model, cycle, values(x)) - fem_um
+        return np.concatenate([model_ste_um(m, c, values(x)) for m, c, _ in loaded]) - target
 
     lo = [x - 3.0 if lg else -5.0 for x, lg in zip(x0, logs, strict=True)]
     hi = [x + 3.0 if lg else 5.0 for x, lg in zip(x0, logs, strict=True)]
@@ -82,4 +92,23 @@ def identify(model: MubocoPR, cycle, fem_um, which=("k_phi",)) -> Identification
     r0 = residual(x0)
     return Identification(tuple(paths), values(x0), values(sol.x),
                           float(np.sqrt(np.mean(r0**2))), float(np.sqrt(np.mean(sol.fun**2))),
-                          sol.fun + np.asarray(fem_um))
+                          sol.fun + target)
+
+
+TORQUE_FACTORS = (0.5, 1.0, 1.5)  # the LTCA curves identify fits, times the case's torque
+
+
+def ltca_curves(case, factors=TORQUE_FACTORS, positions=None):
+    """The loaded tooth contact analysis' STE of ``case`` over one mesh cycle at each torque
+    ``factors`` times the case's: [(torque (N mm), cycle ratios, STE (um)), ...], the curves
+    ``identify_curves`` fits MUBOCO-PR to (the load-dependent shape, not one curve's level)."""
+    from ..case.build import ltca_model
+    from ..ltca import ltca_ste
+
+    base = ltca_model(case)
+    n = positions or case.solver.positions
+    out = []
+    for f in factors:
+        res = ltca_ste(replace(base, torque=f * base.torque), n)
+        out.append((f * base.torque, res.cycle_ratio, res.ste_um))
+    return out

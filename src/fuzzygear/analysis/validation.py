@@ -12,7 +12,14 @@ cycle ratios, with a chosen parameter set:
   and rigid bodies, what a new pair silently inherited before;
 * ``identified``: k_phi identified on the family's ``identify`` case (from ``analytic``); the
   family's other cases get their own analytic k_phi times the same factor (identified over
-  analytic), without re-identifying: a calibration of the formulation, not of one curve.
+  analytic), without re-identifying: a calibration of the formulation, not of one curve;
+* ``ltca``: k_phi, k_con and the joint radius identified on each case's own loaded tooth
+  contact analysis at 0.5, 1 and 1.5 times its torque (``fuzzygear identify --from ltca``):
+  MUBOCO-PR calibrated without the FE.
+
+Beside it, the loaded tooth contact analysis itself (``ltca=True``): its mean and
+peak-to-peak, its largest error at a position over the FE's mean, and its largest load-share
+difference.
 """
 
 import tomllib
@@ -26,7 +33,7 @@ from ..errors import InputError
 from ..output.files import read_ste_csv
 from .identify import identify, model_ste_um, with_values
 
-PARAMETER_SETS = ("analytic", "paper", "identified")
+PARAMETER_SETS = ("analytic", "paper", "identified", "ltca")
 PAPER_VALUES = {"k_phi": 1.15e7, "k_con": 3.48e6}  # paper Table 2, modal
 
 
@@ -43,6 +50,7 @@ class CaseResult:
     rms: float
     k_phi: float
     k_con: float
+    ltca: dict | None = None  # mean, p2p (um), worst (position error / FE mean), share
 
     @property
     def mean_error(self):
@@ -52,6 +60,13 @@ class CaseResult:
     @property
     def p2p_error(self):
         return self.model_p2p / self.fem_p2p - 1.0
+
+    @property
+    def ltca_errors(self):
+        """The LTCA's (mean error, peak-to-peak error, worst position, share difference)."""
+        t = self.ltca
+        return (t["mean"] / self.fem_mean - 1.0, t["p2p"] / self.fem_p2p - 1.0, t["worst"],
+                t["share"])
 
 
 def read_index(folder) -> dict:
@@ -88,8 +103,9 @@ def _model(case, parameters):
     return build_model(analytic_case(case))
 
 
-def run_validation(folder, parameters="analytic") -> list[CaseResult]:
-    """Every case of the validation folder with the parameter set ``parameters``."""
+def run_validation(folder, parameters="analytic", ltca=False) -> list[CaseResult]:
+    """Every case of the validation folder with the parameter set ``parameters``, and the loaded
+    tooth contact analysis beside it if ``ltca``."""
     if parameters not in PARAMETER_SETS:
         raise InputError("--parameters", f"must be one of {', '.join(PARAMETER_SETS)}")
     folder = Path(folder)
@@ -107,14 +123,41 @@ def run_validation(folder, parameters="analytic") -> list[CaseResult]:
         data[name] = (case, fe, _model(case, parameters))
     if parameters == "identified":
         data = _carry_identified(index, data)
+    if parameters == "ltca":
+        data = {n: (c, fe, _from_ltca(c, m)) for n, (c, fe, m) in data.items()}
     out = []
-    for name, (_case, fe, model) in data.items():
+    for name, (case, fe, model) in data.items():
         s = model_ste_um(model, fe.cycle_ratio)
         out.append(CaseResult(
             name, index[name]["family"], float(np.mean(fe.ste_um)), float(np.ptp(fe.ste_um)),
             float(np.mean(s)), float(np.ptp(s)), float(np.sqrt(np.mean((s - fe.ste_um) ** 2))),
-            model.tooth.k_phi, model.contact.k_con))
+            model.tooth.k_phi, model.contact.k_con, _ltca(case, fe) if ltca else None))
     return out
+
+
+def _from_ltca(case, model):
+    """``model`` with k_phi, k_con and the joint radius identified on the case's LTCA curves."""
+    from .identify import identify_curves, ltca_curves
+
+    res = identify_curves(model, ltca_curves(case), ("k_phi", "k_con", "joint"))
+    return with_values(model, res.identified)
+
+
+def _ltca(case, fe):
+    """The loaded tooth contact analysis at the FE's positions against the FE: mean and
+    peak-to-peak (um), the largest error at a position over the FE's mean, and the largest
+    difference of a pair's load share (where either loads it)."""
+    from ..case.build import ltca_model
+    from ..ltca import ltca_ste
+
+    res = ltca_ste(ltca_model(case), cycle=fe.cycle_ratio)
+    s = res.ste_um
+    share = 0.0
+    for j, k in enumerate(res.teeth):
+        fem = fe.shares.get(int(k), np.zeros(s.size))
+        share = max(share, float(np.max(np.abs(res.load_sharing[:, j] - fem))))
+    return {"mean": float(np.mean(s)), "p2p": float(np.ptp(s)), "share": share,
+            "worst": float(np.max(np.abs(s - fe.ste_um)) / np.mean(fe.ste_um))}
 
 
 def _carry_identified(index, data):
@@ -148,18 +191,39 @@ def format_table(results) -> str:
     worst_p = max(abs(r.p2p_error) for r in results)
     lines.append(f"worst: mean {100 * worst_m:.1f} %, peak-to-peak {100 * worst_p:.1f} % "
                  "(STE in um over the FE's positions)")
+    if all(r.ltca is not None for r in results):
+        lines += ["", _ltca_table(results)]
+    return "\n".join(lines)
+
+
+def _ltca_table(results) -> str:
+    head = (f"{'case':16s} {'LTCA mean':>9s} {'p2p':>6s} {'mean err':>8s} {'p2p err':>8s} "
+            f"{'worst pos':>9s} {'share':>6s}")
+    lines = ["loaded tooth contact analysis against the FE", head, "-" * len(head)]
+    for r in results:
+        m, p, w, sh = r.ltca_errors
+        lines.append(f"{r.name:16s} {r.ltca['mean']:9.3f} {r.ltca['p2p']:6.3f} "
+                     f"{100 * m:+7.2f}% {100 * p:+7.2f}% {100 * w:8.2f}% {sh:6.3f}")
+    worst = [max(abs(r.ltca_errors[i]) for r in results) for i in range(4)]
+    lines.append(f"worst: mean {100 * worst[0]:.2f} %, peak-to-peak {100 * worst[1]:.2f} %, a "
+                 f"position {100 * worst[2]:.2f} % of the FE's mean, a load share {worst[3]:.3f}")
     return "\n".join(lines)
 
 
 def format_markdown(results, notes=None) -> str:
     """The table as Markdown (the README's), with each case's note from the index."""
     notes = notes or {}
-    lines = ["| case | FE mean | FE p2p | model mean | model p2p | mean error | p2p error |",
-             "| --- | --- | --- | --- | --- | --- | --- |"]
+    lt = all(r.ltca is not None for r in results)
+    lines = ["| case | FE mean | FE p2p | model mean | model p2p | mean error | p2p error |"
+             + (" LTCA mean error | LTCA p2p error |" if lt else ""),
+             "| --- | --- | --- | --- | --- | --- | --- |" + (" --- | --- |" if lt else "")]
     for r in results:
         name = f"`{r.name}` ({notes[r.name]})" if notes.get(r.name) else f"`{r.name}`"
-        lines.append(f"| {name} | {r.fem_mean:.3f} | {r.fem_p2p:.3f} | {r.model_mean:.3f} | "
-                     f"{r.model_p2p:.3f} | {100 * r.mean_error:+.1f} % | "
-                     f"{100 * r.p2p_error:+.1f} % |")
+        row = (f"| {name} | {r.fem_mean:.3f} | {r.fem_p2p:.3f} | {r.model_mean:.3f} | "
+               f"{r.model_p2p:.3f} | {100 * r.mean_error:+.1f} % | {100 * r.p2p_error:+.1f} % |")
+        if lt:
+            m, p, _, _ = r.ltca_errors
+            row += f" {100 * m:+.2f} % | {100 * p:+.2f} % |"
+        lines.append(row)
     return "\n".join(lines)
 

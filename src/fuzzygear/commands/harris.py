@@ -9,7 +9,7 @@ import typer
 
 from ..errors import InputError
 from ..output.atomic import output_folder
-from .common import console, guard, parse_values
+from .common import console, fail, guard, parse_values
 
 
 def harris(
@@ -19,12 +19,17 @@ def harris(
     relief: Annotated[str, typer.Option("--relief", help="tip-relief amounts on both gears, "
                                         "mm: 'r1,r2,...' (or 'start:stop:count')")],
     out: Annotated[Path, typer.Option("--out", help="output folder")] = Path("out/harris"),
+    solver: Annotated[str | None, typer.Option(
+        "--solver", help="static (MUBOCO-PR) or ltca (loaded tooth contact analysis; default: "
+        "the config's solver.kind if one of them, else static)")] = None,
 ):
     """Harris map: peak-to-peak STE against torque for each tip relief (harris.csv, .png)."""
-    guard(_harris, config, torques, relief, out)
+    if solver not in (None, "static", "ltca"):
+        fail(InputError("--solver", f"must be static or ltca, got {solver!r}"), 2)
+    guard(_harris, config, torques, relief, out, solver)
 
 
-def _harris(config, torques, relief, out):
+def _harris(config, torques, relief, out, solver):
     import numpy as np
 
     from ..analysis.harris import harris_map, plot_harris, write_harris_csv
@@ -37,7 +42,9 @@ def _harris(config, torques, relief, out):
         raise InputError("--torques", "torques must be positive (N mm)")
     if r.size == 0 or np.any(r < 0):
         raise InputError("--relief", "relief amounts must be >= 0 (mm)")
-    hm = harris_map(load_case(config), t, r)
+    case = load_case(config)
+    kind = solver or (case.solver.kind if case.solver.kind in ("static", "ltca") else "static")
+    hm = harris_map(case, t, r, solver=kind)
     output_folder(out)
     write_harris_csv(hm, out / "harris.csv")
     figures.save(plot_harris(hm), out / "harris.png")

@@ -16,13 +16,14 @@ def ste(
     config: Annotated[Path, typer.Argument(help="case TOML file")],
     out: Annotated[Path, typer.Option("--out", help="output folder")] = Path("out"),
     solver: Annotated[str | None, typer.Option(
-        "--solver", help="static or dynamic (default: the config's solver.kind)")] = None,
+        "--solver", help="static, dynamic (MUBOCO-PR) or ltca (loaded tooth contact analysis; "
+        "default: the config's solver.kind)")] = None,
 ):
     """Static transmission error over one mesh cycle, or solver.cycles of them: DIR/ste.csv and
     DIR/ste.png (over several cycles also DIR/ste_spectrum.png; for the dynamic solver
     DIR/dynamic.csv and DIR/dynamic.png with the time histories)."""
-    if solver not in (None, "static", "dynamic"):
-        fail(InputError("--solver", f"must be static or dynamic, got {solver!r}"), 2)
+    if solver not in (None, "static", "dynamic", "ltca"):
+        fail(InputError("--solver", f"must be static, dynamic or ltca, got {solver!r}"), 2)
     guard(_ste, config, out, solver)
 
 

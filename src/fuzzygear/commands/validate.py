@@ -16,16 +16,21 @@ def validate_cmd(
                                            "fem/)")] = Path("validation"),
     parameters: Annotated[str, typer.Option(
         "--parameters",
-        help="analytic (from geometry), paper (the paper's values), identified")] = "analytic",
+        help="MUBOCO-PR's: analytic (from geometry), paper (the paper's values), identified "
+        "(on one case of each family), ltca (identified on the case's LTCA curves)")
+    ] = "analytic",
     markdown: Annotated[bool, typer.Option("--markdown", help="a Markdown table")] = False,
+    ltca: Annotated[bool, typer.Option("--ltca/--no-ltca", help="the loaded tooth contact "
+                                       "analysis beside MUBOCO-PR")] = True,
 ):
-    """MUBOCO-PR against the stored FE curves of a matrix of pairs: one table (um, %)."""
-    guard(_validate, folder, parameters, markdown)
+    """MUBOCO-PR and the loaded tooth contact analysis against the stored FE curves of a
+    matrix of pairs: one table (um, %)."""
+    guard(_validate, folder, parameters, markdown, ltca)
 
 
-def _validate(folder, parameters, markdown):
+def _validate(folder, parameters, markdown, ltca):
     from ..analysis.validation import format_markdown, format_table, read_index, run_validation
 
-    res = run_validation(folder, parameters)
+    res = run_validation(folder, parameters, ltca)
     notes = {n: i["note"] for n, i in read_index(folder).items()}
     sys.stdout.write((format_markdown(res, notes) if markdown else format_table(res)) + "\n")

@@ -26,7 +26,10 @@ class Candidates:
     (mm, negative: overlap); ``arm``: its decrease per radian of the driven gear's lag (mm/rad);
     ``roll1``, ``roll2``: the contact's roll lengths on each flank (mm; a corner's is its tip's);
     ``force``: the force direction on the driven gear (positions, slots, 2), world; ``corner``:
-    the force on the corner, in its own flank's tooth frame (positions, slots, 2)."""
+    the force on the corner, in its own flank's tooth frame (positions, slots, 2); ``edge``:
+    the involute arc length from the contact's point on each flank (at a corner, where the
+    involute continued past its tip meets the common normal) to that flank's tip corner, mm,
+    negative past it (positions, slots, 2)."""
 
     kind: np.ndarray
     gap: np.ndarray
@@ -35,6 +38,7 @@ class Candidates:
     roll2: np.ndarray
     force: np.ndarray
     corner: np.ndarray
+    edge: np.ndarray
 
 
 def _wrap(x):
@@ -64,7 +68,8 @@ def _rotate(vx, vy, a):
 def plus_contacts(pair, g1, g2):
     """Rigid contact of the driver's "+" flank (tooth centre line at ``g1``) and the driven
     gear's (``g2``): (kind, penetration (mm), arm d penetration / d theta2 (mm), roll1, roll2,
-    force on the driven gear (fx, fy), force on the corner in its tooth frame (2,))."""
+    force on the driven gear (fx, fy), force on the corner in its tooth frame (2,), and each
+    flank's arc length to its tip corner (2,), mm)."""
     p, q = pair.pinion, pair.gear
     rb1, rb2, a = p.base_radius, q.base_radius, pair.centre_distance
     b1, b2 = g1 + p.half_base_angle, g2 + q.half_base_angle
@@ -98,7 +103,10 @@ def plus_contacts(pair, g1, g2):
     arm[tip2] = (fy * (a - qx) + fx * qy)[tip2]  # the force line's lever about the driven centre
     s1[tip2], s2[tip2] = (rb1 * t1c)[tip2], rb2 * q.tip_roll
     corner[tip2] = _rotate(fx, fy, -g2)[tip2]
-    return kind, delta, arm, s1, s2, fx, fy, corner
+    # involute arc rb t^2 / 2 from the common normal's roll t to the tip's
+    edge = np.stack([0.5 * rb1 * (p.tip_roll**2 - t1**2), 0.5 * rb2 * (q.tip_roll**2 - t2**2)],
+                    axis=-1)
+    return kind, delta, arm, s1, s2, fx, fy, corner, edge
 
 
 def candidates(pair, flanks, theta1, cycle_index, kmin, nk):
@@ -116,11 +124,11 @@ def candidates(pair, flanks, theta1, cycle_index, kmin, nk):
         jg = 1 - k if back else -k
         g2 = th2 + np.pi + pair.gear_phase + 2.0 * np.pi * jg / q.teeth
         s = -1.0 if back else 1.0
-        kind, delta, arm, s1, s2, fx, fy, corner = plus_contacts(pair, s * g1, s * g2)
+        kind, delta, arm, s1, s2, fx, fy, corner, edge = plus_contacts(pair, s * g1, s * g2)
         fy, arm = s * fy, s * arm  # back to the real image
         delta = delta + _plus_material(pair, flanks, s1, s2, fx, fy, th1, th2, cycle_index, k,
                                        jg, back)
-        parts.append((kind, -delta, arm, s1, s2, np.stack([fx, fy], axis=-1), corner))
+        parts.append((kind, -delta, arm, s1, s2, np.stack([fx, fy], axis=-1), corner, edge))
     # interleave drive and back: slot 2i, 2i + 1
     out = [np.stack(v, axis=2).reshape(th1.shape[0], 2 * nk, *v[0].shape[2:])
            for v in zip(*parts, strict=True)]

@@ -93,29 +93,35 @@ def body_entries(tab: Tables, tooth, side, roll, corner):
     return out
 
 
+# the approach at a tip corner past which the contact's vertex lies (x < 0: a corner past the end
+# of the path), over the full Hertzian one, in w / (pi E*): the same discretised half-plane
+# problem with the zone ending at the corner
+_PAST = (np.array([-3.0, -2.0, -1.5, -1.0, -0.75, -0.5, -0.25, -0.1, 0.0]),
+         np.array([4.7914, 4.0236, 3.5276, 2.9155, 2.5507, 2.1360, 1.6614, 1.3434, 1.1160]))
+
+
 def edge(x):
     """The extra approach of a half-plane line contact whose zone is cut by an edge at ``x``
     Hertzian half-widths from its centre, in units of w / (pi E*) (1/E* = 2 (1 - nu^2) / E:
-    the pair's): 1.116 with the edge at the centre, none beyond one half-width. Fitted within
-    0.003 to 21 solutions of the discretised problem (elements of 0.004 a; the same problem as
-    ``tests/test_ltca_near_field.py`` solves), x in [0, 1]."""
+    the pair's): 1.116 with the edge at the centre, none beyond one half-width; for x < 0 (the
+    edge before the centre: a tip corner carrying the contact past the end of the path) the
+    approach at the edge, growing as the corner runs further off (held beyond x = -3). Solved
+    for the discretised problem (elements of 0.004 a; ``tests/test_ltca_near_field.py`` solves
+    it again) and fitted within 0.003 on [0, 1], interpolated below 0."""
+    x = np.asarray(x, float)
     u = 1.0 - np.clip(x, 0.0, 1.0)
-    return u * u * (1.0241 + 0.0926 * u)
+    return np.where(x >= 0.0, u * u * (1.0241 + 0.0926 * u), np.interp(x, *_PAST))
 
 
-def near_field(roll1, roll2, force, pair, E, nu, b, patch):
-    """The secant compliance (mm/N) each contact adds at ``force`` (N), at its roll lengths on
-    the driver's and the driven flank (mm; a tip corner's is its tip's): the module
-    docstring's Hertzian law on both sides, and the edge's where the contact's zone reaches a
-    tip corner (``edge``; the flank arc length from the contact to each corner, over the
-    half-width)."""
+def near_field(edges, roll1, roll2, force, E, nu, b, patch):
+    """The secant compliance (mm/N) each contact adds at ``force`` (N): the module docstring's
+    Hertzian law on both sides at the roll lengths ``roll1``, ``roll2`` (mm; a tip corner's is
+    its tip's), and the edge's where the contact's zone reaches a tip corner (``edge`` of each
+    flank's ``edges`` (..., 2), the arc length to its corner, over the half-width)."""
     es = E / (1.0 - nu**2)
     w = np.maximum(force, 1e-6) / b
     radius = roll1 * roll2 / (roll1 + roll2)
     a = np.sqrt(8.0 * w * radius / (np.pi * es))
     hertz = 2.0 * (2.0 * np.log(patch / a) + 0.5)
-    cut = 0.0
-    for g, s in ((pair.pinion, roll1), (pair.gear, roll2)):
-        tip = g.base_radius * g.tip_roll
-        cut = cut + edge((tip * tip - s * s) / (2.0 * g.base_radius) / a)
+    cut = edge(edges[..., 0] / a) + edge(edges[..., 1] / a)
     return (hertz + 2.0 * cut) / (np.pi * es * b)

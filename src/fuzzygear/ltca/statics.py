@@ -102,6 +102,7 @@ def _solve_subset(model, tabs, cand, kmin, nk, use):
     kind, gap, arm = (take(a, order, 1) for a in (cand.kind, cand.gap, cand.arm))
     roll1, roll2 = take(cand.roll1, order, 1), take(cand.roll2, order, 1)
     corner = take(cand.corner, order[..., None], 1)
+    edges = take(cand.edge, order[..., None], 1)
     slot = order
     k = kmin + slot // 2
     side = slot % 2
@@ -116,7 +117,7 @@ def _solve_subset(model, tabs, cand, kmin, nk, use):
     s = model.settings.resolved(p.pinion.module)
 
     def near(F):
-        return near_field(roll1, roll2, F, p, model.E, model.nu, b, s.patch)
+        return near_field(edges, roll1, roll2, F, model.E, model.nu, b, s.patch)
 
     g = np.where(sel, gap, np.inf)
     F, beta, _ = lcp.solve(C, g, np.where(sel, arm, 0.0), model.torque, near)
