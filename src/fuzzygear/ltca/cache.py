@@ -22,7 +22,8 @@ from . import influence
 from .mesh import GearMeshSizes
 
 FORMAT = 3  # of the stored coefficients; a change of the computation bumps it
-_MEMORY = {}
+_MEMORY = {}  # key -> Influence
+_SEEN = {}  # (gear, bore, nu, settings) -> Influence
 
 
 def folder() -> Path:
@@ -42,8 +43,12 @@ def key(gear, bore_radius, nu, settings) -> str:
 def gear_influence(gear, bore_radius, nu, settings) -> influence.Influence:
     """The ``Influence`` of ``gear`` at ``bore_radius`` with ``settings`` (resolved, mm):
     from this process's memory, the disk cache, or computed (and stored)."""
+    found = _SEEN.get((gear, bore_radius, nu, settings))
+    if found is not None:  # asked before here: no hash of the outline again
+        return found
     k = key(gear, bore_radius, nu, settings)
     if k in _MEMORY:
+        _SEEN[(gear, bore_radius, nu, settings)] = _MEMORY[k]
         return _MEMORY[k]
     path = folder() / f"{k}.npz"
     inf = _read(path, k)
@@ -52,7 +57,7 @@ def gear_influence(gear, bore_radius, nu, settings) -> influence.Influence:
                               settings.body_size)
         inf = influence.compute(gear, bore_radius, nu, settings.patch, sizes, settings.points)
         _write(path, k, inf)
-    _MEMORY[k] = inf
+    _MEMORY[k] = _SEEN[(gear, bore_radius, nu, settings)] = inf
     return inf
 
 

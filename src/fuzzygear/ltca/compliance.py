@@ -46,6 +46,10 @@ class Tables:
                     self.block[k, r, ll] = inf.entry(k, rs, ls)
         self.own = CubicSpline(inf.roll, np.diag(inf.plus[0])[:self.n])
         self.patch = inf.patch
+        # each run of four points' Lagrange polynomials, in powers of the roll past the first
+        runs = inf.roll[np.arange(self.n - 3)[:, None] + np.arange(4)]
+        vander = (runs - runs[:, :1])[..., None] ** np.arange(4)  # (runs, point, power)
+        self.lagrange = np.linalg.inv(vander)  # (runs, power, point)
 
     def weights(self, roll, corner):
         """(indices, weights) (..., 4) of a location in the point set: the cubic Lagrange
@@ -54,24 +58,16 @@ class Tables:
         n, x = self.n, self.roll
         r = np.nan_to_num(roll, nan=x[0])
         inside = np.clip(r, x[0], x[-1])
-        idx = np.clip(np.searchsorted(x, inside) - 2, 0, n - 4)[..., None] + np.arange(4)
-        xs = x[idx]
-        w, dw = np.ones(idx.shape), np.zeros(idx.shape)
-        for a in range(4):
-            for c in range(4):
-                if c == a:
-                    continue
-                w[..., a] *= (inside - xs[..., c]) / (xs[..., a] - xs[..., c])
-                term = 1.0 / (xs[..., a] - xs[..., c])
-                for b in range(4):
-                    if b not in (a, c):
-                        term = term * (inside - xs[..., b]) / (xs[..., a] - xs[..., b])
-                dw[..., a] += term
-        w += (r - inside)[..., None] * dw
+        j = np.clip(np.searchsorted(x, inside) - 2, 0, n - 4)
+        u = (inside - x[j])[..., None] ** np.arange(4)  # 1, u, u^2, u^3
+        du = np.concatenate([np.zeros(u.shape[:-1] + (1,)), u[..., :3] * np.arange(1, 4)], -1)
+        lagrange = self.lagrange[j]  # (..., 4 powers, 4 points)
+        w = np.einsum("...k,...ka->...a", u + (r - inside)[..., None] * du, lagrange)
         at_corner = np.isnan(roll)[..., None]
         cw = np.concatenate([corner, np.zeros(corner.shape)], axis=-1)
-        cidx = np.broadcast_to(np.array([n, n + 1, n, n]), idx.shape)
-        return np.where(at_corner, cidx, idx), np.where(at_corner, cw, w)
+        cidx = np.broadcast_to(np.array([n, n + 1, n, n]), w.shape)
+        return (np.where(at_corner, cidx, j[..., None] + np.arange(4)),
+                np.where(at_corner, cw, w))
 
 
 def body_entries(tab: Tables, tooth, side, roll, corner):

@@ -28,8 +28,8 @@ def solve(C, g, arm, torque, near, tol=1e-9):
     Parameters
     ----------
     C : (P, m, m) compliance, mm/N; g : (P, m) gaps, mm (inf: not a candidate); arm : (P, m)
-    arms, mm; torque : N mm; near : callable, forces (P, m) -> secant compliance (P, m) added
-    to C's diagonal.
+    arms, mm; torque : N mm; near : callable, forces (P, m) -> secant compliance (P, m) of each
+    contact's near field, whose displacement is force times it.
 
     Returns
     -------
@@ -43,43 +43,50 @@ def solve(C, g, arm, torque, near, tol=1e-9):
     P, m = g.shape
     cand = np.isfinite(g)
     g0 = np.where(cand, g, 0.0)
-    F = np.zeros((P, m))
-    # start: the candidate that closes first under the torque's sense
+    scale = abs(torque) / max(np.abs(arm[cand]).max(initial=0.0), 1e-9) + 1e-12  # N
+    nominal = np.full((P, m), scale)  # where a contact's near field is taken before it carries
+    # start: the candidates the lag closes before the first one alone would carry the torque
+    # (rigid, they close at a lag of gap / arm; the first one's own compliance sets how far
+    # past it the lag goes)
     sense = np.sign(torque) if torque else 1.0
     reach = np.where(cand & (sense * arm > 0), g0 / np.where(arm == 0, 1.0, sense * arm), np.inf)
-    active = np.zeros((P, m), bool)
-    active[np.arange(P), np.argmin(reach, axis=1)] = True
-    extra = near(np.full((P, m), abs(torque) / max(np.abs(arm[cand]).max(), 1e-9)))
+    first = np.argmin(reach, axis=1)
+    rows = np.arange(P)
+    own = near(nominal)[rows, first]
+    alone = (C[rows, first, first] + own) * abs(torque) / arm[rows, first] ** 2
+    active = reach <= reach[rows, first][:, None] + alone[:, None]
+    F = np.zeros((P, m))
     done = np.zeros(P, bool)
     eye = np.eye(m, dtype=bool)
-    beta = np.zeros(P)
+    gap_tol = tol * np.abs(g0).max(initial=1e-3) + 1e-12
     for step in range(1, MAX_STEPS + 1):
-        Ce = C + extra[:, :, None] * eye
+        # Newton on the near field: its displacement F chi(F) linearised about the forces
+        at = np.where(F > 0, F, nominal)
+        chi = near(at)
+        tangent = chi + (near(at * (1.0 + 1e-4)) - chi) * 1e4
         both = active[:, :, None] & active[:, None, :]
         K = np.zeros((P, m + 1, m + 1))
-        K[:, :m, :m] = np.where(both, Ce, eye)
+        K[:, :m, :m] = np.where(both, C + tangent[:, :, None] * eye, eye)
         K[:, :m, m] = np.where(active, -arm, 0.0)
         K[:, m, :m] = np.where(active, arm, 0.0)
-        rhs = np.concatenate([np.where(active, -g0, 0.0), np.full((P, 1), float(torque))], 1)
+        rhs = np.where(active, -g0 - F * (chi - tangent), 0.0)
+        rhs = np.concatenate([rhs, np.full((P, 1), float(torque))], 1)
         x = np.linalg.solve(K, rhs[..., None])[..., 0]
         Fn, beta = np.where(active, x[:, :m], 0.0), x[:, m]
-        r = g0 + np.einsum("pij,pj->pi", Ce, Fn) - arm * beta[:, None]
-        scale = np.abs(torque) / max(np.abs(arm).max(), 1e-9) + 1e-12
+        r = (g0 + np.einsum("pij,pj->pi", C, Fn) + near(np.where(Fn > 0, Fn, nominal)) * Fn
+             - arm * beta[:, None])
         leave = active & (Fn < -tol * scale)
-        enter = cand & ~active & (r < -tol * np.abs(g0).max(initial=1e-3) - 1e-12)
+        enter = cand & ~active & (r < -gap_tol)
         change = ~done & (leave.any(1) | enter.any(1))
         worst_leave = np.argmin(np.where(leave, Fn, np.inf), axis=1)
         worst_enter = np.argmin(np.where(enter, r, np.inf), axis=1)
-        rows = np.flatnonzero(change & leave.any(1))
-        active[rows, worst_leave[rows]] = False
-        rows = np.flatnonzero(change & ~leave.any(1))
-        active[rows, worst_enter[rows]] = True
-        settled_set = ~change
-        extra_new = near(np.where(active, Fn, F))
+        out = np.flatnonzero(change & leave.any(1))
+        active[out, worst_leave[out]] = False
+        join = np.flatnonzero(change & ~leave.any(1))
+        active[join, worst_enter[join]] = True
         moved = np.abs(Fn - F).max(axis=1) > tol * scale
-        F = np.where(settled_set[:, None], Fn, F)
-        extra = np.where(settled_set[:, None], extra_new, extra)
-        done = settled_set & ~moved
+        F = np.where(change[:, None], F, np.maximum(Fn, 0.0))
+        done = ~change & ~moved
         if done.all():
             return F, beta, step
     bad = int(np.flatnonzero(~done)[0])
