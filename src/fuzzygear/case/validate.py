@@ -1,5 +1,6 @@
-"""A case or study file's data validated into its schema: pydantic's errors become one-line
-``InputError``s that name the key (dotted, as the user wrote it) and say what it must be.
+"""A case or study file's data validated into its schema: pydantic's errors become
+one-line ``InputError`` exceptions that name the key (dotted, as the user wrote it) and say
+what it must be.
 """
 
 from pydantic import ValidationError
@@ -15,7 +16,7 @@ MOVED = {  # keys of earlier versions, and where they are now
 
 
 def validate(cls, data: dict):
-    """Validate ``data`` into ``cls``; errors become one-line ``InputError``s."""
+    """Validate ``data`` into ``cls``; errors become one-line ``InputError`` exceptions."""
     try:
         return cls.model_validate(data)
     except ValidationError as exc:

@@ -51,7 +51,7 @@ _BLOCK = re.compile(r"(forces|displacements) \(\w+,\w+,\w+\) for set (\S+) and t
 
 
 def read_node_prints(dat: Path):
-    """*NODE PRINT blocks of a .dat file: list per step of {(kind, set): {node: (x, y)}}, kind
+    """``*NODE PRINT`` blocks of a .dat file: list per step of {(kind, set): {node: (x, y)}}, kind
     "forces" or "displacements"."""
     steps, cur, last_time = [], None, None
     for line in Path(dat).read_text().splitlines():

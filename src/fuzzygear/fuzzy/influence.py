@@ -49,9 +49,9 @@ class Influence:
     method : {"hanss", "paper", "paper_unit_free"}
     rho : dict {name: ndarray(output_shape)}
         Overall ratios, summing to 1 over the parameters.
-    rho_levels : dict {name: ndarray(m, *output_shape)}
+    rho_levels : dict {name: ``ndarray(m, *output_shape)``}
         Ratios at each level j = 0..m-1 (mu_j).
-    per_level : dict {name: ndarray(m, *output_shape)}
+    per_level : dict {name: ``ndarray(m, *output_shape)``}
         Hanss: the gain factors eta_i^(j); paper: g_j(i).
     mean_gain, standardized_mean_gain : dict or None
         Hanss only: kappa_i and kappa_i^s.

@@ -120,7 +120,8 @@ class TrapezoidalFuzzyNumber(FuzzyNumber):
 
 @dataclass(frozen=True)
 class GaussianFuzzyNumber(FuzzyNumber):
-    """Truncated Gaussian: mu(x) = exp(-(x - mean)^2 / (2 sigma^2)) on |x - mean| <= k sigma."""
+    """Truncated Gaussian: ``mu(x) = exp(-(x - mean)^2 / (2 sigma^2))`` on
+    ``|x - mean| <= k sigma``."""
 
     mean: float
     sigma: float

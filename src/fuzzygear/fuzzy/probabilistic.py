@@ -54,7 +54,7 @@ def sobol_design(numbers: dict, n: int, seed: int = 0) -> np.ndarray:
 @dataclass(frozen=True)
 class SobolResult:
     """Per output element: ``S1``, ``ST`` and their confidence half-widths (dicts by parameter,
-    arrays of the output's shape), and the outputs' ``quantiles`` (len(QUANTILES), *shape)."""
+    arrays of the output's shape), and the outputs' ``quantiles`` ``(len(QUANTILES), *shape)``."""
 
     names: tuple
     n: int
@@ -66,7 +66,7 @@ class SobolResult:
 
 
 def sobol_analysis(names, outputs, n: int, seed: int = 0) -> SobolResult:
-    """Sobol' indices and quantiles from the outputs (n (D + 2), *shape) of ``sobol_design``'s
+    """Sobol' indices and quantiles from the outputs ``(n (D + 2), *shape)`` of ``sobol_design``'s
     points, in its order."""
     from SALib.analyze import sobol
 

@@ -123,7 +123,7 @@ class TransformationResult:
     ----------
     mu : ndarray (m + 1,)
         Membership levels, ascending.
-    lower, upper : ndarray (m + 1, *output_shape)
+    lower, upper : ndarray ``(m + 1, *output_shape)``
         Output interval at each level, nested (Hanss's retransformation: a level's interval is
         widened to contain the one above it).
     n_evaluations : int
@@ -158,7 +158,7 @@ class TransformationResult:
         return self.outputs.shape[1:]
 
     def level_grid(self, j):
-        """Outputs of level j on its tensor grid, shape (*grid, *output_shape); NaN = failed."""
+        """Outputs of level j on its tensor grid, shape ``(*grid, *output_shape)``; NaN = failed."""
         return self.outputs[self.plan.level_index[j]]
 
     @property
@@ -241,7 +241,7 @@ def transformation_method(model, params, levels=5, scheme="general", points=7, e
     ----------
     model : callable
         ``model(**params) -> float or ndarray`` of one fixed shape; with ``batch=True`` it is
-        called with arrays (one value per evaluation) and returns an array (k, *shape).
+        called with arrays (one value per evaluation) and returns an array ``(k, *shape)``.
     params : dict
         {name: FuzzyNumber or float}.
     levels : int or sequence

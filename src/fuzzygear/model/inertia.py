@@ -17,7 +17,7 @@ def polygon_properties(pts):
 
     Returns
     -------
-    area (mm^2), centroid (2,), J_O = integral of |r|^2 dA (mm^4).
+    area (mm^2), centroid (2,), ``J_O`` = integral of ``|r|^2 dA`` (mm^4).
     """
     x, y = pts[:, 0], pts[:, 1]
     x1, y1 = np.roll(x, -1), np.roll(y, -1)

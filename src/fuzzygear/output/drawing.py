@@ -89,7 +89,7 @@ def _fan_out(tasks, n):
 
 
 def forked(tasks):
-    """{key: fn(*args)} of ``tasks`` {key: (fn, args)}, run in their order by as many processes
+    """``{key: fn(*args)}`` of ``tasks`` {key: (fn, args)}, run in their order by as many processes
     forked from this one as there are cores (``forking``), or here, on one core."""
     if min(len(tasks), os.cpu_count() or 1) < 2 or "fork" not in mp.get_all_start_methods():
         return {k: fn(*args) for k, (fn, args) in tasks.items()}

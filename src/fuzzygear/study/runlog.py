@@ -251,7 +251,7 @@ class RunLog:
 
     def fill(self, names, points):
         """The outputs of the evaluations at the rows of ``points``, streamed into one array:
-        (outputs (n, *shape), ok (n,), failures [(row index, error)], missing row indices).
+        (outputs ``(n, *shape)``, ok (n,), failures [(row index, error)], missing row indices).
         No run is held twice: the stored curves are copied into their rows a block at a time
         as they are read, and the rows are found by their keys' hashes (``_KeyIndex``)."""
         index = _KeyIndex(names, points)
