@@ -1,5 +1,6 @@
-"""Benchmark: the speed sweep of the README, ``fuzzygear sweep examples/paper.toml --speeds
-50:400:8``, end to end through the CLI, on the default workers (all cores).
+"""Benchmark: the speed sweep of docs/guide/dynamics.md, ``fuzzygear sweep
+examples/paper.toml --speeds 50:400:8``, end to end through the CLI, on the default workers
+(all cores).
 
 Prints its wall time and the ratio to the issue-11 target of 30 s, and each speed's DTE, force
 factor, drift (first against last cycle read) and cycles settled. Run with nothing else on the

@@ -109,15 +109,22 @@ def test_piped_output_does_not_wrap(tmp_path):
                for ln in p.stdout.splitlines())
 
 
-def test_readme_config_table_is_the_schema():
-    # every schema key has a unit and a meaning (keys.key_rows raises otherwise), and the
-    # README's table is the generated one
+def test_docs_config_reference_is_the_schema():
+    # every schema key has a unit and a meaning (keys.key_rows raises otherwise), and the docs'
+    # config reference is the generated table: its page holds the markers and no pasted table,
+    # and the build (docs/conf.py, as each page is read) puts the schema's table between them
+    import runpy
     from pathlib import Path
 
     from fuzzygear.case.keys import markdown
 
-    text = (Path(__file__).parents[1] / "README.md").read_text()
-    block = text.split("<!-- keys:start -->\n")[1].split("\n<!-- keys:end -->")[0]
+    docs = Path(__file__).parents[1] / "docs"
+    conf = runpy.run_path(str(docs / "conf.py"))
+    page = (docs / "guide" / "config.md").read_text()
+    start, end = conf["KEYS_START"], conf["KEYS_END"]
+    assert page.count(start) == page.count(end) == 1
+    assert page.split(start)[1].split(end)[0].strip() == ""  # generated, never pasted
+    block = conf["insert_keys"](page).split(start + "\n")[1].split("\n" + end)[0]
     assert block == markdown()
     for key in ("`dynamics.speed`", "`fem.penalty`", "`fuzzy.levels`", "`study.membership_at`"):
         assert key in block

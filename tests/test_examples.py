@@ -63,19 +63,40 @@ def test_top_level_api_is_lazy_and_documented():
         fuzzygear.no_such_name  # noqa: B018
 
 
-def test_readme_python_api_block_runs(capsys):
-    text = (ROOT / "README.md").read_text().split("## Python API", 1)[1]
-    code = text.split("```python\n", 1)[1].split("```", 1)[0]
+def python_blocks(path):
+    """The ```python blocks of a Markdown page, in order."""
+    return re.findall(r"^```python\n(.*?)^```", path.read_text(), re.S | re.M)
+
+
+def run_block(code, name):
+    """Run a page's Python block as a reader would, from the repository's root."""
     import os
 
     cwd = os.getcwd()
     os.chdir(ROOT)
     try:
-        exec(compile(code, "README.md", "exec"), {})
+        exec(compile(code, name, "exec"), {})
     finally:
         os.chdir(cwd)
+
+
+API_PAGE = ROOT / "docs" / "guide" / "python.md"
+PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").rglob("*.md"))]
+BLOCKS = [(page, i) for page in PAGES if "_build" not in page.parts and page != API_PAGE
+          for i, _ in enumerate(python_blocks(page))]
+
+
+def test_docs_python_api_block_runs(capsys):
+    # the Python API page's block: the top-level names on the reference case
+    run_block(python_blocks(API_PAGE)[0], "docs/guide/python.md")
     out = capsys.readouterr().out
     assert "'peak_to_peak'" in out and "model.tooth.k_phi" in out
+
+
+@pytest.mark.parametrize("page, index", BLOCKS,
+                         ids=[f"{p.relative_to(ROOT)}:{i}" for p, i in BLOCKS])
+def test_every_other_python_block_of_the_readme_and_docs_runs(page, index):
+    run_block(python_blocks(page)[index], str(page.relative_to(ROOT)))
 
 
 def test_flank_modifications_example(tmp_path):

@@ -1,6 +1,7 @@
 """The finite-element reference (gmsh + CalculiX): one coarse position and its mirror image.
 
-The full curve and the mesh-convergence study are documented commands (README), not CI steps.
+The full curve and the mesh-convergence study are documented commands (docs/guide/fem.md), not
+CI steps.
 """
 
 import re
@@ -14,7 +15,7 @@ from fuzzygear.errors import InputError
 gmsh = pytest.importorskip("gmsh")
 pytestmark = pytest.mark.skipif(shutil.which("ccx") is None, reason="CalculiX ccx not installed")
 
-# 0.19 % below the finest mesh's STE at 21 s a position (README's convergence table)
+# 0.19 % below the finest mesh's STE at 21 s a position (the convergence table of docs/guide/fem.md)
 COARSE = {"fem.contact_size": 0.1, "fem.zone_size": 1.0, "fem.far_size": 4.0,
           "fem.body_size": 8.0}
 
@@ -204,7 +205,7 @@ def test_a_fuzzy_study_of_the_fe_model(tmp_path, fe_case):
 
     text = PAPER.read_text()
     head, rest = text.split("[fuzzy]", 1)
-    # the mesh of the README's convergence table at 11 s a position (2.3 % below the finest)
+    # the mesh of the docs' convergence table at 11 s a position (2.3 % below the finest)
     head = head.replace('kind = "static"', 'kind = "fem"', 1).replace(
         "contact_size = 0.04", "contact_size = 0.3").replace(
         "zone_size = 0.5 ", "zone_size = 1.5 ").replace(

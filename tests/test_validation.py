@@ -10,9 +10,10 @@ from .conftest import ROOT
 
 FOLDER = ROOT / "validation"
 
-# what the README's validation table states, as bounds: parameters from the geometry, nothing
-# calibrated (the FE side is fixed, so these fail only if the model or the formulation changes).
-# The targets are 5 % (mean) and 15 % (peak-to-peak); the README names the cases that miss them
+# what the validation table of docs/guide/validation.md states, as bounds: parameters from the
+# geometry, nothing calibrated (the FE side is fixed, so these fail only if the model or the
+# formulation changes).
+# The targets are 5 % (mean) and 15 % (peak-to-peak); that page names the cases that miss them
 # and why, and their own bounds are the next ones here.
 MEAN_TOL, P2P_TOL = 0.05, 0.15
 SHORTFALL = {"ref_hub45": ("mean", 0.07), "hcr_z40": ("p2p", 0.18),

@@ -152,7 +152,7 @@ def format_table(results) -> str:
 
 
 def format_markdown(results, notes=None) -> str:
-    """The table as Markdown (the README's), with each case's note from the index."""
+    """The table as Markdown (docs/guide/validation.md's), with each case's note from the index."""
     notes = notes or {}
     lines = ["| case | FE mean | FE p2p | model mean | model p2p | mean error | p2p error |",
              "| --- | --- | --- | --- | --- | --- | --- |"]

@@ -2,8 +2,9 @@
 
 The keys are walked from the config schema itself (``schema.CaseConfig`` and the study's
 ``[fuzzy]`` and ``[study]`` sections, ``study.StudyConfig``), so a key added to the schema
-without a line here is an error (``key_rows`` raises), and the README's table is this module's
-output (``python -m fuzzygear.case.keys``; a test compares them). Units: mm, N, s, rad
+without a line here is an error (``key_rows`` raises), and the docs' config reference
+(docs/guide/config.md) is this module's output, put there as the docs are built (``python -m
+fuzzygear.case.keys`` prints it; a test checks the page). Units: mm, N, s, rad
 throughout (torque N mm, stiffness per mm or per rad, E in MPa, density t/mm^3).
 """
 
@@ -192,7 +193,7 @@ def key_rows():
 
 
 def markdown():
-    """The README's config table."""
+    """The config reference's table (docs/guide/config.md)."""
     out = ["| key | unit | default | meaning |", "| --- | --- | --- | --- |"]
     out += [f"| `{k}` | {u} | {d} | {m} |" for k, u, d, m in key_rows()]
     return "\n".join(out)

@@ -26,7 +26,7 @@ root circle), G = E / (2 (1 + nu)). E' = E, as in Ma et al. and Sainsot et al., 
 plane-strain E / (1 - nu^2) of wide teeth and of our own FE: chosen by measurement. Against the
 plane-strain FE of the validation matrix, E/(1 - nu^2) leaves the model 1-11 % low on every case
 (the beam terms lack compliance the FE finds in the stubby tooth and its root); with E the mean
-is within 5 % on seven cases of eight (README, validation).
+is within 5 % on seven cases of eight (docs/guide/validation.md).
 """
 
 from dataclasses import dataclass
