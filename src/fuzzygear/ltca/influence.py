@@ -20,6 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import InputError
 from ..geometry.involute import flank_points
 from .mesh import GearMeshSizes, gear_mesh
 
@@ -79,13 +80,21 @@ def point_set(gear, t):
     return np.vstack([pts, pts[-1:]]), np.vstack([normals[:-1], np.eye(2)]), inward
 
 
-def compute(gear, bore_radius, nu, patch, sizes: GearMeshSizes, points) -> Influence:
-    """The influence coefficients of ``gear`` held at ``bore_radius`` (module docstring)."""
+def compute(gear, bore_radius, nu, patch, sizes: GearMeshSizes, points, loaded=0) -> Influence:
+    """The influence coefficients of ``gear`` held at ``bore_radius`` (module docstring).
+    ``loaded``: the tooth that carries the unit loads, its mesh refined (0; by the gear's
+    rotational symmetry any other gives the same coefficients, which a test checks), the
+    readings' teeth counted from it."""
     from scipy.sparse.linalg import splu
     from skfem import Basis, ElementTriP2, ElementVector, asm
     from skfem.models.elasticity import lame_parameters, linear_elasticity
 
-    mesh = gear_mesh(gear, bore_radius, sizes, reach=3.0 * patch)
+    try:
+        mesh = gear_mesh(gear, bore_radius, sizes, reach=3.0 * patch, loaded=loaded)
+    except Exception as exc:  # gmsh's own errors: the gear's outline or sizes
+        raise InputError(gear.name, f"gmsh could not mesh the gear for its influence "
+                         f"coefficients ({' '.join(str(exc).split())[:120]}): check its outline "
+                         "and the [ltca] sizes") from None
     basis = Basis(mesh, ElementVector(ElementTriP2()), intorder=4)
     stiffness = asm(linear_elasticity(*lame_parameters(1.0, nu)), basis)
     held = mesh.facets_satisfying(lambda x: np.hypot(x[0], x[1]) < bore_radius * (1 + 1e-6),
@@ -94,7 +103,8 @@ def compute(gear, bore_radius, nu, patch, sizes: GearMeshSizes, points) -> Influ
     lu = splu(stiffness[free][:, free].tocsc())
     t = flank_rolls(gear, patch, points)
     centres, dirs, inward = point_set(gear, t)
-    loads = _patches(mesh, basis, centres, dirs, patch)
+    turn = _rotation(2 * np.pi * loaded / gear.teeth).T
+    loads = _patches(mesh, basis, centres @ turn, dirs @ turn, patch)
     disp = np.zeros_like(loads)
     disp[free] = lu.solve(np.ascontiguousarray(loads[free]))
     z, m = gear.teeth, points + 2
@@ -104,7 +114,7 @@ def compute(gear, bore_radius, nu, patch, sizes: GearMeshSizes, points) -> Influ
     probe = centres + 0.1 * sizes.near * inward
     probes = []
     for k in range(z):
-        r = _rotation(2 * np.pi * k / z)
+        r = _rotation(2 * np.pi * (k + loaded) / z)
         probes.append((probe @ r.T, dirs @ r.T))
         probes.append(((probe * mirror) @ r.T, (dirs * mirror) @ r.T))
     at = np.vstack([p for p, _ in probes])

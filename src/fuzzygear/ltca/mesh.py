@@ -28,9 +28,10 @@ class GearMeshSizes:
     body: float
 
 
-def gear_mesh(gear, bore_radius, sizes: GearMeshSizes, reach):
+def gear_mesh(gear, bore_radius, sizes: GearMeshSizes, reach, loaded=0):
     """``skfem.MeshTri`` of ``gear`` (tooth 0's centre line on +x) between its bore and its
-    outline; ``reach`` (mm): the distance from tooth 0's drive flank meshed at ``sizes.flank``."""
+    outline; ``reach`` (mm): the distance from the drive flank of tooth ``loaded`` (0 unless a
+    test turns the loads to another tooth) meshed at ``sizes.flank``."""
     import gmsh
     from skfem import MeshTri
 
@@ -44,11 +45,12 @@ def gear_mesh(gear, bore_radius, sizes: GearMeshSizes, reach):
         geo.addPlaneSurface([loop, hole])
         geo.synchronize()
         fld = gmsh.model.mesh.field
-        loaded = list(flanks[0][1:])  # tooth 0's tip and drive flank
         z = gear.teeth
-        others = [c for k in (-2, -1, 1, 2) for c in flanks[k % z]] + [flanks[0][0]]
+        fine = list(flanks[loaded % z][1:])  # the loaded tooth's tip and drive flank
+        others = ([c for k in (-2, -1, 1, 2) for c in flanks[(loaded + k) % z]]
+                  + [flanks[loaded % z][0]])
         # grown to ``far`` over a tooth's depth: the loaded tooth's bending is in its body
-        fields = [_threshold(fld, _distance(fld, curves=loaded), sizes.flank, sizes.far,
+        fields = [_threshold(fld, _distance(fld, curves=fine), sizes.flank, sizes.far,
                              reach, reach + 8.0 * sizes.near),
                   _threshold(fld, _distance(fld, curves=others), sizes.near, sizes.body,
                              0.5 * sizes.near, 3.0 * sizes.body)]

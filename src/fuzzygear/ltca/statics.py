@@ -14,6 +14,7 @@ from functools import lru_cache
 
 import numpy as np
 
+from ..errors import InputError
 from ..model.statics import SteResult, tooth_window
 from . import cache, lcp
 from .candidates import TIP1, TIP2, candidates
@@ -51,9 +52,11 @@ def ltca_ste(model: LtcaModel, positions: int = 64, cycle=None, cycles: int = 1)
     p = model.mesh_pair
     if cycle is None:
         if positions < 2:
-            raise ValueError("positions must be >= 2")
+            raise InputError("solver.positions", f"must be >= 2, got {positions}")
         cycle = np.arange(positions) / positions
     base = np.asarray(cycle, float)
+    if base.size == 0 or not np.isfinite(base).all():
+        raise InputError("cycle", "cycle ratios must be finite numbers, at least one")
     total = np.concatenate([base + n for n in range(cycles)]) if cycles > 1 else base
     n_of = np.floor(total + 1e-12).astype(int) if cycles > 1 else np.zeros(base.size, int)
     kmin, kmax = tooth_window(model, float(base.min()), float(base.max()))
@@ -68,6 +71,7 @@ def ltca_ste(model: LtcaModel, positions: int = 64, cycle=None, cycles: int = 1)
         cand = candidates(p, model.mesh_flanks, theta1[rows], n_of[rows], kmin, nk)
         force[rows], beta[rows] = _solve(model, tabs, cand, kmin, nk)
         kinds[rows] = np.where(force[rows] > 0, cand.kind, 0)
+        _check_linear(model, cand, force[rows])
     rb1, rb2 = p.pinion.base_radius, p.gear.base_radius
     te = rb2 * beta
     return SteResult(
@@ -77,6 +81,29 @@ def ltca_ste(model: LtcaModel, positions: int = 64, cycle=None, cycles: int = 1)
         kind=kinds[:, 0::2], penetration=np.zeros((total.size, nk)),
         iterations=np.ones(total.size, int), torque=float(model.torque),
         mesh_cycle=n_of if cycles > 1 else None, teeth_per_gear=(p.pinion.teeth, p.gear.teeth))
+
+
+def _check_linear(model, cand, force):
+    """Refuse a load the linear contact cannot carry: a contact's Hertzian half-width over a
+    tenth of the flanks' relative radius of curvature (the half-plane behind the near field
+    no longer holds) or twice the coefficients' patch (the near field was checked against the
+    FE up to about half the patch: the reference pair at 150 % torque; twice is 16 times its
+    design load)."""
+    on = force > 0
+    if not on.any():
+        return
+    p = model.mesh_pair
+    b = min(p.pinion.face_width, p.gear.face_width)
+    radius = np.where(on, cand.roll1 * cand.roll2 / (cand.roll1 + cand.roll2), 1.0)
+    es = model.E / (1.0 - model.nu**2)
+    a = np.sqrt(8.0 * np.where(on, force, 0.0) / b * radius / (np.pi * es))
+    patch = model.settings.resolved(p.pinion.module).patch
+    i = np.unravel_index(np.argmax(a / np.minimum(0.1 * radius, 2.0 * patch)), a.shape)
+    if a[i] > min(0.1 * radius[i], 2.0 * patch):
+        raise InputError("load.torque", f"{model.torque:g} N mm puts a contact's Hertzian "
+                         f"half-width at {a[i]:.3g} mm, more than the linear contact holds "
+                         f"(a tenth of the flanks' relative radius of curvature, "
+                         f"{0.1 * radius[i]:.3g} mm, and twice the load patch, {2 * patch:.3g} mm)")
 
 
 def _solve(model, tabs, cand, kmin, nk):
