@@ -10,7 +10,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from fuzzygear.ltca import lcp
-from fuzzygear.ltca.candidates import candidates
+from fuzzygear.ltca.candidates import _slope_closure, candidates
 
 MODS = {"geometry.pinion.tip_relief": 0.01, "geometry.gear.profile_crowning": 0.004,
         "geometry.pinion.runout": 0.01, "geometry.pinion.runout_phase": 0.7,
@@ -37,6 +37,8 @@ def test_candidates_are_muboco_prs_contacts_of_rigid_teeth(paper_case, values, n
     c = np.linspace(0, 1, 29, endpoint=False)
     th1 = pair.pinion_angle_at_start + c * 2 * np.pi / pair.pinion.teeth
     cand = candidates(pair, model.mesh_flanks, th1, np.full(c.size, ncyc), kmin, nk)
+    # what the profiles' slopes close off the line of action, which MUBOCO-PR leaves out
+    closure = _slope_closure(pair, model.mesh_flanks, cand.kind, cand.roll1, cand.roll2)
     geo, mods = geometry_vector(model), flank_vector(model.mesh_flanks, (pair.pinion, pair.gear))
     seen = set()
     for i in range(c.size):
@@ -56,7 +58,8 @@ def test_candidates_are_muboco_prs_contacts_of_rigid_teeth(paper_case, values, n
                 d += plus_material(mods, geo, slot, kmin, ncyc, th1[i], th2, info)
             # the kernel samples the profiles at 401 points (a relief's kink is rounded over
             # one interval); the candidates read them exactly
-            assert cand.gap[i, slot] == pytest.approx(-d, abs=2e-5 if values else 1e-12)
+            gap = cand.gap[i, slot] + (closure[i, slot] if values else 0.0)
+            assert gap == pytest.approx(-d, abs=2e-5 if values else 1e-12)
             assert cand.arm[i, slot] == pytest.approx(grad[2], rel=1e-12)
             assert cand.force[i, slot] == pytest.approx(info[3:5], abs=1e-12)
             assert (cand.roll1[i, slot], cand.roll2[i, slot]) == pytest.approx(info[5:7])
@@ -120,3 +123,25 @@ def test_a_compliance_growing_with_the_force_settles(paper_case):
     r = g + (C[0] + np.diag(near(F)[0])) @ F[0] - a[0] * beta[0]
     assert np.abs(r).max() < 1e-12 and steps > 1
     assert (F[0] * a[0]).sum() == pytest.approx(T)
+
+
+def test_a_profile_slope_closes_the_gap_off_the_line_of_action(paper_case):
+    """On a linear tip relief's ramp, the flanks' least separation is slope^2 R / 2 below its
+    value on the line of action (a parabola with a linear term); at the relief's start (a kink)
+    the unrelieved side keeps the contact on the line: no closure."""
+    from fuzzygear.case import build_model
+    from fuzzygear.geometry.flank import active_rolls
+    from fuzzygear.ltca.candidates import FLANK, _slope_closure
+
+    model = build_model(paper_case.with_values({"geometry.pinion.tip_relief": 0.01}))
+    pair, flanks = model.mesh_pair, model.mesh_flanks
+    (sa, se), _ = active_rolls(pair, "pinion")
+    start = flanks[0].s_ta
+    s1 = np.array([start + 0.5 * (se - start), start - 1.0, start])
+    s2 = pair.line_of_action_length - s1
+    closure = _slope_closure(pair, flanks, np.full(3, FLANK), s1, s2)
+    slope = 0.01 / (se - start) * pair.pinion.base_radius / s1[0]  # per mm of flank arc
+    radius = s1[0] * s2[0] / (s1[0] + s2[0])
+    assert closure[0] == pytest.approx(0.5 * slope**2 * radius, rel=0.01)
+    assert closure[1] == pytest.approx(0.0, abs=1e-15)  # no modification here
+    assert closure[2] == pytest.approx(0.0, abs=1e-3 * closure[0])

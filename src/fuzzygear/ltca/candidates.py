@@ -128,11 +128,52 @@ def candidates(pair, flanks, theta1, cycle_index, kmin, nk):
         fy, arm = s * fy, s * arm  # back to the real image
         delta = delta + _plus_material(pair, flanks, s1, s2, fx, fy, th1, th2, cycle_index, k,
                                        jg, back)
+        delta = delta + _slope_closure(pair, flanks, kind, s1, s2)
         parts.append((kind, -delta, arm, s1, s2, np.stack([fx, fy], axis=-1), corner, edge))
     # interleave drive and back: slot 2i, 2i + 1
     out = [np.stack(v, axis=2).reshape(th1.shape[0], 2 * nk, *v[0].shape[2:])
            for v in zip(*parts, strict=True)]
     return Candidates(*out)
+
+
+def _slope_closure(pair, flanks, kind, s1, s2, samples=41):
+    """What the profiles' slopes close of a flank contact's gap, mm: with the plus material
+    p(x) of both flanks along their common tangent (x in mm of flank arc; the flanks' arcs run
+    opposite ways along it), the flanks' separation x^2 / (2 R) - p(x) + p(0) (R their relative
+    radius of curvature, s1 s2 / (s1 + s2)) is least off the line of action, where a smooth
+    profile of slope p' puts it at x = p' R, p'^2 R / 2 below: a 6 um tip relief's slope moves
+    the reference pair's contacts 25-30 um off the line (the FE's contact centroids) and closes
+    0.02-0.03 um. Found on a grid of ``samples`` points across 3 p' R either side (a relief's
+    start is a kink: there the flank that is not relieved keeps the contact on the line), the
+    least point refined by a parabola."""
+    if flanks is None or all(f.perfect for f in flanks):
+        return 0.0
+    on = kind == FLANK
+    out = np.zeros(s1.shape)
+    if not on.any():
+        return out
+    (f1, f2), (g1, g2) = flanks, (pair.pinion, pair.gear)
+    a, b = s1[on], s2[on]
+    radius = a * b / (a + b)
+    arc1, arc2 = 0.5 * a * a / g1.base_radius, 0.5 * b * b / g2.base_radius
+
+    def plus(x):  # the plus material at tangent offset x (..., k), mm
+        r1 = np.sqrt(2.0 * g1.base_radius * np.maximum(arc1[:, None] + x, 0.0))
+        r2 = np.sqrt(2.0 * g2.base_radius * np.maximum(arc2[:, None] - x, 0.0))
+        return f1.profile(r1) + f2.profile(r2)
+
+    h = 1e-4
+    slope = np.abs(plus(np.array([-h, h])) - plus(np.zeros(1))).max(axis=1) / h
+    reach = np.clip(3.0 * slope * radius, 1e-4, 2.0)
+    x = reach[:, None] * np.linspace(-1.0, 1.0, samples)
+    gap = x * x / (2.0 * radius[:, None]) - plus(x) + plus(np.zeros(1))
+    j = np.clip(np.argmin(gap, axis=1), 1, samples - 2)
+    g0, g1_, g2_ = (np.take_along_axis(gap, (j + d)[:, None], 1)[:, 0] for d in (-1, 0, 1))
+    curve = g0 - 2.0 * g1_ + g2_
+    least = g1_ - np.where(curve > 0, (g2_ - g0) ** 2 / (8.0 * np.where(curve > 0, curve, 1.0)),
+                           0.0)
+    out[on] = np.maximum(-np.minimum(least, gap.min(axis=1)), 0.0)
+    return out
 
 
 def _plus_material(pair, flanks, s1, s2, fx, fy, th1, th2, ncyc, k, jg, back):

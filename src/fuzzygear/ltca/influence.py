@@ -110,11 +110,13 @@ def compute(gear, bore_radius, nu, patch, sizes: GearMeshSizes, points, loaded=0
     z, m = gear.teeth, points + 2
     plus, minus = np.empty((z, m, m)), np.empty((z, m, m))
     mirror = np.array([1.0, -1.0])
-    # read a little inside: the straight-edged mesh cuts the convex flank's chords
-    probe = centres + 0.1 * sizes.near * inward
+    # read a little inside: the straight-edged mesh cuts the convex flank's chords, by up to
+    # h^2 / (8 rho) with elements of h on a flank of curvature radius rho
     probes = []
     for k in range(z):
         r = _rotation(2 * np.pi * (k + loaded) / z)
+        near = min(k, z - k) <= 2
+        probe = centres + 0.1 * (sizes.near if near else sizes.far) * inward
         probes.append((probe @ r.T, dirs @ r.T))
         probes.append(((probe * mirror) @ r.T, (dirs * mirror) @ r.T))
     at = np.vstack([p for p, _ in probes])
