@@ -136,16 +136,16 @@ def candidates(pair, flanks, theta1, cycle_index, kmin, nk):
     return Candidates(*out)
 
 
-def _slope_closure(pair, flanks, kind, s1, s2, samples=41):
+def _slope_closure(pair, flanks, kind, s1, s2, samples=81):
     """What the profiles' slopes close of a flank contact's gap, mm: with the plus material
     p(x) of both flanks along their common tangent (x in mm of flank arc; the flanks' arcs run
     opposite ways along it), the flanks' separation x^2 / (2 R) - p(x) + p(0) (R their relative
     radius of curvature, s1 s2 / (s1 + s2)) is least off the line of action, where a smooth
     profile of slope p' puts it at x = p' R, p'^2 R / 2 below: a 6 um tip relief's slope moves
     the reference pair's contacts 25-30 um off the line (the FE's contact centroids) and closes
-    0.02-0.03 um. Found on a grid of ``samples`` points across 3 p' R either side (a relief's
-    start is a kink: there the flank that is not relieved keeps the contact on the line), the
-    least point refined by a parabola."""
+    0.02-0.03 um. Found on a grid of ``samples`` points across 3 p' R either side, within
+    0.2 % of p'^2 R / 2 (a relief's start is a kink: there the flank that is not relieved keeps
+    the contact on the line)."""
     if flanks is None or all(f.perfect for f in flanks):
         return 0.0
     on = kind == FLANK
@@ -167,12 +167,7 @@ def _slope_closure(pair, flanks, kind, s1, s2, samples=41):
     reach = np.clip(3.0 * slope * radius, 1e-4, 2.0)
     x = reach[:, None] * np.linspace(-1.0, 1.0, samples)
     gap = x * x / (2.0 * radius[:, None]) - plus(x) + plus(np.zeros(1))
-    j = np.clip(np.argmin(gap, axis=1), 1, samples - 2)
-    g0, g1_, g2_ = (np.take_along_axis(gap, (j + d)[:, None], 1)[:, 0] for d in (-1, 0, 1))
-    curve = g0 - 2.0 * g1_ + g2_
-    least = g1_ - np.where(curve > 0, (g2_ - g0) ** 2 / (8.0 * np.where(curve > 0, curve, 1.0)),
-                           0.0)
-    out[on] = np.maximum(-np.minimum(least, gap.min(axis=1)), 0.0)
+    out[on] = np.maximum(-gap.min(axis=1), 0.0)
     return out
 
 
