@@ -116,8 +116,8 @@ _DOC = {
     "ltca.flank_size": ("mm", "element size on the loaded flank (default half the patch)"),
     "ltca.points": ("-", "load points on the flank"),
     "ltca.near_size": ("mm", "element size on the neighbouring teeth's flanks (default m / 12)"),
-    "ltca.far_size": ("mm", "element size on the other teeth (default m / 3)"),
-    "ltca.body_size": ("mm", "element size in the gear body (default 2 m / 3)"),
+    "ltca.far_size": ("mm", "element size on the other teeth (default m)"),
+    "ltca.body_size": ("mm", "element size in the gear body (default 2 m)"),
     "fuzzy.levels": ("-", "membership levels mu_j = j/levels"),
     "fuzzy.scheme": ("-", "\"general\", \"reduced\", \"grid\", \"extended\" or "
                           "\"adaptive\""),

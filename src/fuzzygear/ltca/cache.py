@@ -21,7 +21,7 @@ import numpy as np
 from . import influence
 from .mesh import GearMeshSizes
 
-FORMAT = 3  # of the stored coefficients; a change of the computation bumps it
+FORMAT = 4  # of the stored coefficients; a change of the computation bumps it
 _MEMORY = {}  # key -> Influence
 _SEEN = {}  # (gear, bore, nu, settings) -> Influence
 

@@ -11,8 +11,12 @@ class LtcaSettings:
     """How finely the influence coefficients are computed, relative to the module m where not
     given: ``patch`` the loads' half-width (default m / 15: 0.2 mm at m = 3), ``flank_size``
     the element size on the loaded flank (default half the patch), ``points`` the load points
-    on the flank, ``near_size``, ``far_size`` and ``body_size`` the elements elsewhere
-    (defaults m / 12, m / 3 and 2 m / 3)."""
+    on the flank, ``near_size`` the elements on the loaded tooth's other flank and its two
+    neighbours' on either side, ``far_size`` on the other teeth and ``body_size`` in the body
+    (defaults m / 12, m and 2 m). Chosen by convergence on the reference pair against its FE:
+    halving the patch, the loaded flank's elements, the near ones (m / 20) or the far and body
+    ones (m / 3, 2 m / 3) changes the two-pair STE by 0.01-0.03 %; doubling the near ones
+    (m / 6) lowers it 0.13 %."""
 
     patch: float | None = None
     flank_size: float | None = None
@@ -25,9 +29,8 @@ class LtcaSettings:
         """Every size in mm for a pair of module ``module``."""
         patch = self.patch or module / 15.0
         return LtcaSettings(patch, self.flank_size or 0.5 * patch, self.points,
-                            self.near_size or module / 12.0,
-                            self.far_size or module / 3.0,
-                            self.body_size or 2.0 * module / 3.0)
+                            self.near_size or module / 12.0, self.far_size or module,
+                            self.body_size or 2.0 * module)
 
 
 @dataclass(frozen=True)
