@@ -193,3 +193,28 @@ def test_bad_positions_and_an_unmeshable_gear_are_refused(small, monkeypatch, tm
     with pytest.raises(InputError, match="geometry.pinion: gmsh could not mesh"):
         ltca_ste(replace(small, settings=LtcaSettings(flank_size=0.011)), 8)
     assert not list(tmp_path.rglob("*.npz"))
+
+
+def test_a_fuzzy_study_of_the_ltca(small, tmp_path):
+    """solver.kind = "ltca": the study's modal run is the LTCA's curve itself, and a fuzzy
+    torque's support ends are the curves at its ends (the STE grows with the load); MUBOCO-PR's
+    laws are refused as fuzzy parameters (they would not move the curve)."""
+    from fuzzygear.case.study import load_study
+    from fuzzygear.study.runner import run_study
+
+    base = SMALL.replace("[load]", '[solver]\nkind = "ltca"\npositions = 16\n[load]')
+    study = base + ('[fuzzy]\nlevels = 2\nscheme = "reduced"\n'
+                    '[fuzzy.parameters."load.torque"]\nvalues = [2.0e4, 3.0e4, 4.0e4]\n')
+    cfg_path = tmp_path / "study.toml"
+    cfg_path.write_text(study)
+    outcome = run_study(load_study(cfg_path), tmp_path / "out", outputs=False)
+    res = outcome.result
+    assert res.lower[-1] == pytest.approx(ltca_ste(small, 16).ste_um, rel=1e-12)
+    lo = ltca_ste(replace(small, torque=2.0e4), 16).ste_um
+    up = ltca_ste(replace(small, torque=4.0e4), 16).ste_um
+    assert res.lower[0] == pytest.approx(lo, rel=1e-12) and res.upper[0] == pytest.approx(up)
+    bad = base + ('[fuzzy]\n[fuzzy.parameters."model.tooth.k_phi"]\n'
+                  'relative = [0.8, 1.0, 1.2]\n')
+    cfg_path.write_text(bad)
+    with pytest.raises(InputError, match="fuzzy.parameters.model.tooth.k_phi: the loaded tooth"):
+        load_study(cfg_path)

@@ -165,12 +165,18 @@ def tolerance_band(case: CaseConfig, path: str, fp: FuzzyParameter):
     return [1e-3 * v for v in band(t)]
 
 
-def _check_fem_study(cfg):
-    """An FE study varies what the FE model has, and reports at the positions it solves."""
+def _check_elastic_study(cfg):
+    """A study of the FE model or the loaded tooth contact analysis varies what they have (not
+    MUBOCO-PR's lumped laws: the curve would not move); an FE one reports at the positions it
+    solves."""
+    kind = cfg.solver.kind
+    name = {"fem": "the FE model", "ltca": "the loaded tooth contact analysis"}[kind]
     for path in cfg.fuzzy.parameters:
         if path.startswith("model."):
-            raise InputError(f"fuzzy.parameters.{path}", "the FE model has no such parameter "
-                             "(solver.kind = \"fem\"): vary the geometry, material or load")
+            raise InputError(f"fuzzy.parameters.{path}", f"{name} has no such parameter "
+                             f"(solver.kind = \"{kind}\"): vary the geometry, material or load")
+    if kind != "fem":
+        return
     at = set(cfg.fem.study_positions)
     for key in ("membership_at", "report_positions"):
         if not set(getattr(cfg.study, key)) <= at:
@@ -224,8 +230,8 @@ def load_study(path) -> StudyConfig:
             raise InputError(field, f"its core [{c0:g}, {c1:g}] does not hold the crisp value "
                                     f"{path} = {crisp:g}: the crisp value is the modal one "
                                     "(`fuzzygear ste` runs it); make them agree")
-    if cfg.solver.kind == "fem":
-        _check_fem_study(cfg)
+    if cfg.solver.kind in ("fem", "ltca"):
+        _check_elastic_study(cfg)
     # every support end must make a valid model, so no evaluation fails on its input
     for path, num in numbers.items():
         for end in num.support:
