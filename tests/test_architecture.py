@@ -21,7 +21,7 @@ LAYERS = {
     "stiffness": {"geometry", "model", "errors"},
     # the solvers write their own results and caches whole (output.atomic: stdlib only)
     "fem": {"geometry", "model", "output.atomic", "errors"},
-    "ltca": {"geometry", "model", "fem", "output.atomic", "errors"},
+    "ltca": {"geometry", "model", "fem", "output.atomic", "processes", "errors"},
     "case": {"geometry", "model", "stiffness", "fem", "ltca", "fuzzy", "errors"},
     "solve": {"case", "model", "fem", "ltca", "errors"},
     "output": {"case", "fuzzy", "model", "processes", "errors"},

@@ -183,3 +183,15 @@ def test_damaged_run_log_is_refused_until_new(tmp_path, damage):
     ok = invoke("study", cfg, "--out", out, "--quiet", "--new")
     assert ok.exit_code == 0, ok.output
     assert list(out.glob("runlog.sqlite.*.bak"))
+
+
+def test_an_input_error_crosses_a_process_whole():
+    """Raised in a pool's worker (a gear's influence coefficients computed in its own process),
+    an InputError is pickled back with its key and message, not as a broken pool."""
+    import pickle
+
+    from fuzzygear.errors import InputError
+
+    e = pickle.loads(pickle.dumps(InputError("geometry.gear", "gmsh could not mesh it")))
+    assert (e.field, e.message, str(e)) == ("geometry.gear", "gmsh could not mesh it",
+                                            "geometry.gear: gmsh could not mesh it")

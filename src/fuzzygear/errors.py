@@ -17,6 +17,10 @@ class InputError(ValueError):
         self.message = message
         super().__init__(f"{field}: {message}")
 
+    def __reduce__(self):
+        # rebuilt from both parts when it crosses a process (a pool's worker raised it)
+        return type(self), (self.field, self.message)
+
 
 class Interrupted(Exception):
     """A study stopped by the user (Ctrl-C) after committing what had finished. ``str()`` is

@@ -11,6 +11,7 @@ cannot be read or belongs to another key is computed again.
 
 import hashlib
 import json
+import multiprocessing as mp
 import os
 import tempfile
 from dataclasses import asdict, fields, replace
@@ -43,22 +44,48 @@ def key(gear, bore_radius, nu, settings) -> str:
 def gear_influence(gear, bore_radius, nu, settings) -> influence.Influence:
     """The ``Influence`` of ``gear`` at ``bore_radius`` with ``settings`` (resolved, mm):
     from this process's memory, the disk cache, or computed (and stored)."""
-    found = _SEEN.get((gear, bore_radius, nu, settings))
-    if found is not None:  # asked before here: no hash of the outline again
-        return found
-    k = key(gear, bore_radius, nu, settings)
-    if k in _MEMORY:
-        _SEEN[(gear, bore_radius, nu, settings)] = _MEMORY[k]
-        return _MEMORY[k]
-    path = folder() / f"{k}.npz"
-    inf = _read(path, k)
+    req = (gear, bore_radius, nu, settings)
+    inf = _cached(req)
     if inf is None:
         sizes = GearMeshSizes(settings.flank_size, settings.near_size, settings.far_size,
                               settings.body_size)
         inf = influence.compute(gear, bore_radius, nu, settings.patch, sizes, settings.points)
-        _write(path, k, inf)
-    _MEMORY[k] = _SEEN[(gear, bore_radius, nu, settings)] = inf
+        _write(folder() / f"{key(*req)}.npz", key(*req), inf)
+        _MEMORY[key(*req)] = _SEEN[req] = inf
     return inf
+
+
+def gear_influences(requests) -> list:
+    """``gear_influence`` of each (gear, bore radius, nu, settings) of ``requests``; those that
+    are neither in memory nor on disk are computed at once, one process a gear up to the
+    machine's cores (a new pair's two gears in the time of one), each storing its own."""
+    todo = list({key(*req): req for req in requests if _cached(req) is None}.values())
+    if len(todo) > 1 and (os.cpu_count() or 1) > 1 and "fork" in mp.get_all_start_methods():
+        from concurrent.futures import ProcessPoolExecutor
+
+        from ..processes import die_with_parent
+
+        with ProcessPoolExecutor(min(len(todo), os.cpu_count()), mp.get_context("fork"),
+                                 initializer=die_with_parent) as ex:
+            list(ex.map(_store, todo))
+    return [gear_influence(*req) for req in requests]
+
+
+def _store(req):
+    """In a helper process: compute and store one gear's coefficients (returned by file)."""
+    gear_influence(*req)
+
+
+def _cached(req):
+    """The coefficients of ``req`` from this process's memory or the disk, else None."""
+    found = _SEEN.get(req)
+    if found is not None:  # asked before here: no hash of the outline again
+        return found
+    k = key(*req)
+    found = _MEMORY.get(k) or _read(folder() / f"{k}.npz", k)
+    if found is not None:
+        _MEMORY[k] = _SEEN[req] = found
+    return found
 
 
 def _read(path, k):

@@ -34,8 +34,9 @@ def influences(model: LtcaModel):
     """The driver's and the driven gear's ``compliance.Tables`` (in the solver's roles)."""
     p = model.mesh_pair
     s = model.settings.resolved(p.pinion.module)
-    return tuple(_tables(cache.gear_influence(g, r, model.nu, s))
-                 for g, r in zip((p.pinion, p.gear), model.mesh_bores, strict=True))
+    found = cache.gear_influences([(g, r, model.nu, s) for g, r in
+                                   zip((p.pinion, p.gear), model.mesh_bores, strict=True)])
+    return tuple(_tables(inf) for inf in found)
 
 
 def ltca_ste(model: LtcaModel, positions: int = 64, cycle=None, cycles: int = 1) -> SteResult:
