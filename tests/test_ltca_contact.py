@@ -38,7 +38,7 @@ def test_candidates_are_muboco_prs_contacts_of_rigid_teeth(paper_case, values, n
     th1 = pair.pinion_angle_at_start + c * 2 * np.pi / pair.pinion.teeth
     cand = candidates(pair, model.mesh_flanks, th1, np.full(c.size, ncyc), kmin, nk)
     # what the profiles' slopes close off the line of action, which MUBOCO-PR leaves out
-    closure = _slope_closure(pair, model.mesh_flanks, cand.kind, cand.roll1, cand.roll2)
+    closure, _ = _slope_closure(pair, model.mesh_flanks, cand.kind, cand.roll1, cand.roll2)
     geo, mods = geometry_vector(model), flank_vector(model.mesh_flanks, (pair.pinion, pair.gear))
     seen = set()
     for i in range(c.size):
@@ -127,8 +127,8 @@ def test_a_compliance_growing_with_the_force_settles(paper_case):
 
 def test_a_profile_slope_closes_the_gap_off_the_line_of_action(paper_case):
     """On a linear tip relief's ramp, the flanks' least separation is slope^2 R / 2 below its
-    value on the line of action (a parabola with a linear term); at the relief's start (a kink)
-    the unrelieved side keeps the contact on the line: no closure."""
+    value on the line of action, slope R from it (a parabola with a linear term); at the
+    relief's start (a kink) the unrelieved side keeps the contact on the line: no closure."""
     from fuzzygear.case import build_model
     from fuzzygear.geometry.flank import active_rolls
     from fuzzygear.ltca.candidates import FLANK, _slope_closure
@@ -139,9 +139,23 @@ def test_a_profile_slope_closes_the_gap_off_the_line_of_action(paper_case):
     start = flanks[0].s_ta
     s1 = np.array([start + 0.5 * (se - start), start - 1.0, start])
     s2 = pair.line_of_action_length - s1
-    closure = _slope_closure(pair, flanks, np.full(3, FLANK), s1, s2)
+    closure, shift = _slope_closure(pair, flanks, np.full(3, FLANK), s1, s2)
     slope = 0.01 / (se - start) * pair.pinion.base_radius / s1[0]  # per mm of flank arc
     radius = s1[0] * s2[0] / (s1[0] + s2[0])
     assert closure[0] == pytest.approx(0.5 * slope**2 * radius, rel=0.01)
+    assert shift[0] == pytest.approx(-slope * radius, rel=0.03)  # towards the unrelieved root
     assert closure[1] == pytest.approx(0.0, abs=1e-15)  # no modification here
     assert closure[2] == pytest.approx(0.0, abs=1e-3 * closure[0])
+
+
+def test_a_kink_across_the_zone_adds_its_pressure_weighted_separation():
+    """To first order the approach grows by the Hertzian pressure's mean of the separation a
+    modification adds across the zone: a kink at the centre, adding k x on one side, gives
+    k 2a / (3 pi); a straight line (the slope, taken by the closure) nothing."""
+    from fuzzygear.ltca.compliance import profile_term
+
+    a, span, k = np.array([0.1]), np.array([0.15]), 2e-3
+    x = span[:, None] * np.linspace(-1.0, 1.0, 241)
+    kink = profile_term(k * np.maximum(x, 0.0), span, a)
+    assert kink[0] == pytest.approx(k * 2 * a[0] / (3 * np.pi), rel=0.01)
+    assert profile_term(k * x, span, a)[0] == pytest.approx(0.0, abs=1e-12)

@@ -29,7 +29,8 @@ class Candidates:
     the force on the corner, in its own flank's tooth frame (positions, slots, 2); ``edge``:
     the involute arc length from the contact's point on each flank (at a corner, where the
     involute continued past its tip meets the common normal) to that flank's tip corner, mm,
-    negative past it (positions, slots, 2)."""
+    negative past it (positions, slots, 2); ``shift``: where along the flanks' common tangent
+    their separation is least, mm from the line of action (``_slope_closure``)."""
 
     kind: np.ndarray
     gap: np.ndarray
@@ -39,6 +40,7 @@ class Candidates:
     force: np.ndarray
     corner: np.ndarray
     edge: np.ndarray
+    shift: np.ndarray
 
 
 def _wrap(x):
@@ -128,8 +130,10 @@ def candidates(pair, flanks, theta1, cycle_index, kmin, nk):
         fy, arm = s * fy, s * arm  # back to the real image
         delta = delta + _plus_material(pair, flanks, s1, s2, fx, fy, th1, th2, cycle_index, k,
                                        jg, back)
-        delta = delta + _slope_closure(pair, flanks, kind, s1, s2)
-        parts.append((kind, -delta, arm, s1, s2, np.stack([fx, fy], axis=-1), corner, edge))
+        closure, shift = _slope_closure(pair, flanks, kind, s1, s2)
+        delta = delta + closure
+        parts.append((kind, -delta, arm, s1, s2, np.stack([fx, fy], axis=-1), corner, edge,
+                      shift))
     # interleave drive and back: slot 2i, 2i + 1
     out = [np.stack(v, axis=2).reshape(th1.shape[0], 2 * nk, *v[0].shape[2:])
            for v in zip(*parts, strict=True)]
@@ -137,37 +141,39 @@ def candidates(pair, flanks, theta1, cycle_index, kmin, nk):
 
 
 def _slope_closure(pair, flanks, kind, s1, s2, samples=81):
-    """What the profiles' slopes close of a flank contact's gap, mm: with the plus material
-    p(x) of both flanks along their common tangent (x in mm of flank arc; the flanks' arcs run
-    opposite ways along it), the flanks' separation x^2 / (2 R) - p(x) + p(0) (R their relative
-    radius of curvature, s1 s2 / (s1 + s2)) is least off the line of action, where a smooth
-    profile of slope p' puts it at x = p' R, p'^2 R / 2 below: a 6 um tip relief's slope moves
-    the reference pair's contacts 25-30 um off the line (the FE's contact centroids) and closes
-    0.02-0.03 um. Found on a grid of ``samples`` points across 3 p' R either side, within
-    0.2 % of p'^2 R / 2 (a relief's start is a kink: there the flank that is not relieved keeps
-    the contact on the line)."""
-    if flanks is None or all(f.perfect for f in flanks):
-        return 0.0
+    """What the profiles' slopes close of a flank contact's gap, and where, mm: with the plus
+    material p(x) of both flanks along their common tangent (x in mm of flank arc; the flanks'
+    arcs run opposite ways along it), the flanks' separation x^2 / (2 R) - p(x) + p(0) (R
+    their relative radius of curvature, s1 s2 / (s1 + s2)) is least off the line of action,
+    where a smooth profile of slope p' puts it at x = p' R, p'^2 R / 2 below: a 6 um tip
+    relief's slope moves the reference pair's contacts 25-30 um off the line (the FE's contact
+    centroids) and closes 0.02-0.03 um. Found on a grid of ``samples`` points across 3 p' R
+    either side, within 0.2 % of p'^2 R / 2 (a relief's start is a kink: there the flank that
+    is not relieved keeps the contact on the line). Returns (closure, shift)."""
+    closure, shift = np.zeros(s1.shape), np.zeros(s1.shape)
     on = kind == FLANK
-    out = np.zeros(s1.shape)
-    if not on.any():
-        return out
-    (f1, f2), (g1, g2) = flanks, (pair.pinion, pair.gear)
+    if flanks is None or all(f.perfect for f in flanks) or not on.any():
+        return closure, shift
     a, b = s1[on], s2[on]
     radius = a * b / (a + b)
-    arc1, arc2 = 0.5 * a * a / g1.base_radius, 0.5 * b * b / g2.base_radius
-
-    def plus(x):  # the plus material at tangent offset x (..., k), mm
-        r1 = np.sqrt(2.0 * g1.base_radius * np.maximum(arc1[:, None] + x, 0.0))
-        r2 = np.sqrt(2.0 * g2.base_radius * np.maximum(arc2[:, None] - x, 0.0))
-        return f1.profile(r1) + f2.profile(r2)
-
     h = 1e-4
-    slope = np.abs(plus(np.array([-h, h])) - plus(np.zeros(1))).max(axis=1) / h
-    reach = np.clip(3.0 * slope * radius, 1e-4, 2.0)
-    x = reach[:, None] * np.linspace(-1.0, 1.0, samples)
-    gap = x * x / (2.0 * radius[:, None]) - plus(x) + plus(np.zeros(1))
-    out[on] = np.maximum(-gap.min(axis=1), 0.0)
+    slope = np.abs(local_profile(pair, flanks, a, b, np.array([-h, h]))).max(axis=1) / h
+    x = np.clip(3.0 * slope * radius, 1e-4, 2.0)[:, None] * np.linspace(-1.0, 1.0, samples)
+    gap = x * x / (2.0 * radius[:, None]) - local_profile(pair, flanks, a, b, x)
+    j = np.argmin(gap, axis=1)
+    closure[on] = np.maximum(-gap[np.arange(j.size), j], 0.0)
+    shift[on] = x[np.arange(j.size), j]
+    return closure, shift
+
+
+def local_profile(pair, flanks, s1, s2, x):
+    """Both flanks' plus material at offsets ``x`` (..., k) along their common tangent from a
+    flank contact at roll lengths ``s1``, ``s2`` (...), less its value there, mm."""
+    out = 0.0
+    for f, g, s, sense in ((flanks[0], pair.pinion, s1, 1.0), (flanks[1], pair.gear, s2, -1.0)):
+        arc = 0.5 * s * s / g.base_radius
+        roll = np.sqrt(2.0 * g.base_radius * np.maximum(arc[..., None] + sense * x, 0.0))
+        out = out + f.profile(roll) - f.profile(s)[..., None]
     return out
 
 

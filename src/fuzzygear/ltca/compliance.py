@@ -109,15 +109,38 @@ def edge(x):
     return np.where(x >= 0.0, u * u * (1.0241 + 0.0926 * u), np.interp(x, *_PAST))
 
 
-def near_field(edges, roll1, roll2, force, E, nu, b, patch):
+def half_width(force, roll1, roll2, E, nu, b):
+    """The Hertzian half-width a = sqrt(8 w R (1 - nu^2) / (pi E)) of a line contact of two
+    bodies of one material, w = force / b, R the flanks' relative radius of curvature, mm."""
+    radius = roll1 * roll2 / (roll1 + roll2)
+    return np.sqrt(8.0 * np.maximum(force, 1e-6) / b * radius * (1.0 - nu**2) / (np.pi * E))
+
+
+def profile_term(dp, span, a):
+    """The approach (mm) a profile's departure from a straight line across the contact's zone
+    needs, to first order in it: the mean, weighted by the Hertzian pressure over the zone of
+    half-width ``a``, of ``dp`` (..., k), the separation the profile adds at k points equally
+    spaced across [-span, span] about the zone's centre (a relief's start, a kink, adds it on
+    one side: the zone narrows there). The derivative of a contact's approach with respect to
+    its gap at a point is the pressure's share there (Johnson, Contact Mechanics, 1985, ch. 5)."""
+    u = span[..., None] * np.linspace(-1.0, 1.0, dp.shape[-1]) / a[..., None]
+    w = np.sqrt(np.clip(1.0 - u * u, 0.0, None))
+    total = w.sum(axis=-1)
+    return np.where(total > 0, (w * dp).sum(axis=-1) / np.where(total > 0, total, 1.0), 0.0)
+
+
+def near_field(edges, roll1, roll2, force, E, nu, b, patch, profile=None):
     """The secant compliance (mm/N) each contact adds at ``force`` (N): the module docstring's
     Hertzian law on both sides at the roll lengths ``roll1``, ``roll2`` (mm; a tip corner's is
-    its tip's), and the edge's where the contact's zone reaches a tip corner (``edge`` of each
-    flank's ``edges`` (..., 2), the arc length to its corner, over the half-width)."""
+    its tip's), the edge's where the contact's zone reaches a tip corner (``edge`` of each
+    flank's ``edges`` (..., 2), the arc length to its corner, over the half-width), and, given
+    ``profile`` = (dp, span), what the flanks' modifications across the zone add
+    (``profile_term``)."""
     es = E / (1.0 - nu**2)
-    w = np.maximum(force, 1e-6) / b
-    radius = roll1 * roll2 / (roll1 + roll2)
-    a = np.sqrt(8.0 * w * radius / (np.pi * es))
+    a = half_width(force, roll1, roll2, E, nu, b)
     hertz = 2.0 * (2.0 * np.log(patch / a) + 0.5)
     cut = edge(edges[..., 0] / a) + edge(edges[..., 1] / a)
-    return (hertz + 2.0 * cut) / (np.pi * es * b)
+    out = (hertz + 2.0 * cut) / (np.pi * es * b)
+    if profile is not None:
+        out = out + profile_term(*profile, a) / np.maximum(force, 1e-6)
+    return out

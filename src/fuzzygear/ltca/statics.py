@@ -17,8 +17,8 @@ import numpy as np
 from ..errors import InputError
 from ..model.statics import SteResult, tooth_window
 from . import cache, lcp
-from .candidates import TIP1, TIP2, candidates
-from .compliance import Tables, body_entries, near_field
+from .candidates import FLANK, TIP1, TIP2, candidates, local_profile
+from .compliance import Tables, body_entries, half_width, near_field
 from .system import LtcaModel
 
 GAP_REACH = 0.05  # mm: candidates apart by more at the rigid position are left out, then checked
@@ -84,6 +84,27 @@ def ltca_ste(model: LtcaModel, positions: int = 64, cycle=None, cycles: int = 1)
         mesh_cycle=n_of if cycles > 1 else None, teeth_per_gear=(p.pinion.teeth, p.gear.teeth))
 
 
+PROFILE_SAMPLES = 41  # across the widest zone a contact can have, for ``profile_term``
+
+
+def _across_zone(model, kind, roll1, roll2, shift, arm, b):
+    """(dp, span) of ``compliance.profile_term``: the separation the flanks' modifications add
+    across each flank contact's widest zone (half-width at the whole torque) about where their
+    separation is least; None for exact involutes."""
+    p = model.mesh_pair
+    flanks = model.mesh_flanks
+    if flanks is None or all(f.perfect for f in flanks):
+        return None
+    on = kind == FLANK
+    s1, s2 = np.where(on, roll1, 1.0), np.where(on, roll2, 1.0)
+    force = abs(model.torque) / np.maximum(np.abs(arm), 1e-9)
+    span = np.where(on, 1.5 * half_width(force, s1, s2, model.E, model.nu, b), 1e-6)
+    x = shift[..., None] + span[..., None] * np.linspace(-1.0, 1.0, PROFILE_SAMPLES)
+    dp = (local_profile(p, flanks, s1, s2, shift[..., None])
+          - local_profile(p, flanks, s1, s2, x))
+    return np.where(on[..., None], dp, 0.0), span
+
+
 def _check_linear(model, cand, force):
     """Refuse a load the linear contact cannot carry: a contact's Hertzian half-width over a
     tenth of the flanks' relative radius of curvature (the half-plane behind the near field
@@ -143,9 +164,10 @@ def _solve_subset(model, tabs, cand, kmin, nk, use):
                       np.where((kind == TIP2)[..., None], corner, zero))
     C = (g1 + g2) / (model.E * b)
     s = model.settings.resolved(p.pinion.module)
+    profile = _across_zone(model, kind, roll1, roll2, take(cand.shift, order, 1), arm, b)
 
     def near(F):
-        return near_field(edges, roll1, roll2, F, model.E, model.nu, b, s.patch)
+        return near_field(edges, roll1, roll2, F, model.E, model.nu, b, s.patch, profile)
 
     g = np.where(sel, gap, np.inf)
     F, beta, _ = lcp.solve(C, g, np.where(sel, arm, 0.0), model.torque, near)
