@@ -60,3 +60,44 @@ def test_identified_on_one_case_carries_to_its_family(analytic):
             factor = res[head].k_phi / analytic[head].k_phi
             assert r.k_phi == pytest.approx(factor * analytic[name].k_phi, rel=1e-12)
     assert np.isfinite([r.rms for r in res.values()]).all()
+
+
+@pytest.fixture(scope="module")
+def with_ltca(tmp_path_factory):
+    """The matrix with the loaded tooth contact analysis beside MUBOCO-PR, its coefficients
+    computed here from an empty cache."""
+    pytest.importorskip("skfem")
+    pytest.importorskip("gmsh")
+    import os
+
+    old = os.environ.get("FUZZYGEAR_CACHE")
+    os.environ["FUZZYGEAR_CACHE"] = str(tmp_path_factory.mktemp("ltca-cache"))
+    try:
+        yield {r.name: r for r in run_validation(FOLDER, "analytic", ltca=True)}
+    finally:
+        if old is None:
+            os.environ.pop("FUZZYGEAR_CACHE")
+        else:
+            os.environ["FUZZYGEAR_CACHE"] = old
+
+
+def test_the_ltca_against_the_fe(with_ltca):
+    """The LTCA's targets against the FE at its converged mesh (issue 27): mean within 0.5 %,
+    peak-to-peak within 2 % or 0.03 um where it is small (5 % on ref_relief), every position
+    within 2 % of the mean STE, each pair's load share within 0.03."""
+    print("\n" + format_table(list(with_ltca.values())))
+    for r in with_ltca.values():
+        mean, p2p, worst, share = r.ltca_errors
+        assert abs(mean) < 0.005, r
+        tol = 0.05 if r.name == "ref_relief" else 0.02
+        assert abs(p2p) < tol or abs(r.ltca["p2p"] - r.fem_p2p) < 0.03, r
+        assert worst < 0.02 and share < 0.03, r
+
+
+def test_muboco_pr_calibrated_on_the_ltca_against_the_fe(with_ltca):
+    """MUBOCO-PR with k_phi, k_con and the joint radius identified on each case's LTCA curves
+    (no FE): mean within 3 %, peak-to-peak within 8 % of the FE (issue 27)."""
+    res = run_validation(FOLDER, "ltca")
+    print("\n" + format_table(res))
+    for r in res:
+        assert abs(r.mean_error) < 0.03 and abs(r.p2p_error) < 0.08, r

@@ -4,6 +4,7 @@ from dataclasses import dataclass, field
 
 from ..errors import InputError
 from ..geometry import GearPair
+from ..model.system import DriverRoles
 
 
 @dataclass(frozen=True)
@@ -34,7 +35,7 @@ class LtcaSettings:
 
 
 @dataclass(frozen=True)
-class LtcaModel:
+class LtcaModel(DriverRoles):
     """Parameters
     ----------
     pair : GearPair
@@ -68,17 +69,6 @@ class LtcaModel:
                 raise InputError("geometry.bore_radius", f"the loaded tooth contact analysis "
                                  f"holds each gear at its hub: give the {side}'s hub radius, "
                                  f"inside its root circle ({g.root_radius:g} mm), got {r}")
-
-    @property
-    def mesh_pair(self) -> GearPair:
-        """The pair in the solver's roles: the driver first."""
-        return self.pair if self.driver == "pinion" else self.pair.swapped()
-
-    @property
-    def mesh_flanks(self):
-        if self.flanks is None:
-            return None
-        return self.flanks if self.driver == "pinion" else self.flanks[::-1]
 
     @property
     def mesh_bores(self):

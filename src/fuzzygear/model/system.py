@@ -13,8 +13,25 @@ from .laws import ContactLaw, ToothLaw
 from .layout import NGEO
 
 
+class DriverRoles:
+    """The pair and its flanks in a solver's roles, body 1 the driver, for a model with
+    ``pair``, ``flanks`` and ``driver`` (MUBOCO-PR's and the LTCA's)."""
+
+    @cached_property
+    def mesh_pair(self) -> GearPair:
+        """The pair in the solver's roles: body 1 is the driver."""
+        return self.pair if self.driver == "pinion" else self.pair.swapped()
+
+    @property
+    def mesh_flanks(self):
+        """``flanks`` in the solver's roles (driver, driven), or None."""
+        if self.flanks is None:
+            return None
+        return self.flanks if self.driver == "pinion" else self.flanks[::-1]
+
+
 @dataclass(frozen=True)
-class MubocoPR:
+class MubocoPR(DriverRoles):
     """Pseudo-rigid multibody model of a spur pair.
 
     Parameters
@@ -63,18 +80,6 @@ class MubocoPR:
                     "model.tooth.joint_radius_offset",
                     f"puts the joint at radius {rj:.4g} mm, outside (0, tip radius) of {g.name}",
                 )
-
-    @cached_property
-    def mesh_pair(self) -> GearPair:
-        """The pair in the solver's roles: body 1 is the driver."""
-        return self.pair if self.driver == "pinion" else self.pair.swapped()
-
-    @property
-    def mesh_flanks(self):
-        """``flanks`` in the solver's roles (driver, driven), or None."""
-        if self.flanks is None:
-            return None
-        return self.flanks if self.driver == "pinion" else self.flanks[::-1]
 
     def joint_radii(self):
         """Joint radii (driver, driven), mm."""
