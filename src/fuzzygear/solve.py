@@ -10,10 +10,12 @@ from .errors import InputError
 from .model import MubocoPR, static_ste
 
 
-def _static(case: CaseConfig, model: MubocoPR):
-    """The quasi-static STE over ``solver.cycles`` mesh cycles (``SteResult``)."""
+def _static(case: CaseConfig, model: MubocoPR, progress=None):
+    """The quasi-static STE over ``solver.cycles`` mesh cycles (``SteResult``);
+    ``progress(cycles done)`` after each."""
     s = case.solver
-    return static_ste(model, s.positions, s.xtol, s.max_iter, cycles=solver_cycles(case))
+    return static_ste(model, s.positions, s.xtol, s.max_iter, cycles=solver_cycles(case),
+                      progress=progress)
 
 
 def _dynamic(case: CaseConfig, model: MubocoPR):
@@ -40,13 +42,17 @@ def _fem(case: CaseConfig, model: MubocoPR):
 SOLVERS = {"static": _static, "dynamic": _dynamic, "fem": _fem}
 
 
-def solve_ste(case: CaseConfig, kind=None):
-    """The STE of a case by its solver (``kind`` overrides ``solver.kind``)."""
-    return solve_model(case, build_model(case), kind)
+def solve_ste(case: CaseConfig, kind=None, progress=None):
+    """The STE of a case by its solver (``kind`` overrides ``solver.kind``); ``progress``: see
+    ``solve_model``."""
+    return solve_model(case, build_model(case), kind, progress)
 
 
-def solve_model(case: CaseConfig, model: MubocoPR, kind=None):
-    """The STE of ``model`` by the solver of ``case`` (``kind`` overrides ``solver.kind``)."""
+def solve_model(case: CaseConfig, model: MubocoPR, kind=None, progress=None):
+    """The STE of ``model`` by the solver of ``case`` (``kind`` overrides ``solver.kind``).
+    ``progress(mesh cycles done)`` is called after each cycle by the static solver (the one
+    that runs over many: ``solver.cycles``); the others do not call it."""
     # a kind of no entry is the static solver, as it always was: the schema and ``--solver``
     # admit none, but a script's solve_ste(case, kind) is not checked
-    return SOLVERS.get(kind or case.solver.kind, _static)(case, model)
+    solver = SOLVERS.get(kind or case.solver.kind, _static)
+    return solver(case, model, progress) if solver is _static else solver(case, model)

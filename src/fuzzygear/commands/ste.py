@@ -34,16 +34,34 @@ def _ste(config, out, solver):
         _ste_with(config, out, solver, drawer)
 
 
+# seconds after which a command says what it is doing: a revolution of a hunting-tooth pair
+# (thousands of mesh cycles) is silent no longer than this
+TELL_AFTER = 3.0
+
+
 def _ste_with(config, out, solver, drawer):
-    from ..case import build_model, load_case
+    import sys
+    import time
+
+    from ..case import build_model, load_case, solver_cycles
     from ..output.files import write_dynamic_csv, write_ste_outputs
     from ..output.terminal import Column, show_table
-    from ..solve import solve_ste
+    from ..solve import solve_model
+    from ..study.progress import Progress
 
+    t0 = time.perf_counter()
     case = load_case(config)
     model = build_model(case)
-    res = solve_ste(case, solver)
+    n = solver_cycles(case)
+    bar = Progress(n, what="mesh cycles", after=TELL_AFTER)
+    try:
+        res = solve_model(case, model, solver, lambda done: bar.advance(done - bar.done))
+    finally:
+        bar.close()
     output_folder(out)
+    if time.perf_counter() - t0 > TELL_AFTER:
+        rows = getattr(res, "ste", res).cycle_ratio.size
+        sys.stderr.write(f"writing {out / 'ste.csv'} ({rows} positions) and the figures\n")
     extra = ()
     if hasattr(res, "ste"):
         write_dynamic_csv(res, out / "dynamic.csv")

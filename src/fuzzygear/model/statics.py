@@ -133,12 +133,13 @@ def _teeth(win, c_min, c_max):
 
 
 def static_ste(model: MubocoPR, positions: int = 64, xtol: float = 1e-10,
-               max_iter: int = 60, cycle=None, cycles: int = 1) -> SteResult:
+               max_iter: int = 60, cycle=None, cycles: int = 1, progress=None) -> SteResult:
     """Solve the quasi-static equilibrium at ``positions`` equally spaced points of one mesh
     cycle (c = j / positions), or at the cycle ratios ``cycle`` in the order given, and return
     the transmission error. ``cycles`` > 1 repeats them over that many mesh cycles, each with
     its own teeth (their deviations differ), continuing from one cycle into the next; the
-    cycle ratios then run from 0 to ``cycles``.
+    cycle ratios then run from 0 to ``cycles``. ``progress(cycles done)``, if given, is called
+    after each mesh cycle.
 
     Raises
     ------
@@ -146,7 +147,7 @@ def static_ste(model: MubocoPR, positions: int = 64, xtol: float = 1e-10,
         Naming the first position whose Newton iteration did not converge.
     """
     cycle = _cycle_ratios(positions, cycle)
-    sol = _solve_sets([model], cycle, xtol, max_iter, cycles)
+    sol = _solve_sets([model], cycle, xtol, max_iter, cycles, progress)
     te, th2, F, D, K, iters, X = (v[0] for v in sol.outputs)
     _check_converged(iters, sol.cycle, sol.theta1, max_iter)
     p = model.mesh_pair
@@ -208,9 +209,10 @@ def _cycle_ratios(positions, cycle):
     return np.asarray(cycle, float)
 
 
-def _solve_sets(models, cycle, xtol, max_iter, cycles) -> _Solution:
+def _solve_sets(models, cycle, xtol, max_iter, cycles, progress=None) -> _Solution:
     """The kernel's outputs for every model (sharing the pair, flanks and driver) at the cycle
-    ratios ``cycle`` over ``cycles`` mesh cycles, the body's twist added to the TE."""
+    ratios ``cycle`` over ``cycles`` mesh cycles, the body's twist added to the TE;
+    ``progress(n)`` after the n-th cycle."""
     model = models[0]
     p = model.mesh_pair
     win = contact_window(model)
@@ -252,6 +254,8 @@ def _solve_sets(models, cycle, xtol, max_iter, cycles) -> _Solution:
                       X))
         if n + 1 < cycles:
             te0, phi = curve[:, 0, -1].copy(), _next_cycle(X[:, -1, 1:], nk)
+        if progress is not None:
+            progress(n + 1)
     if cycles == 1:
         outputs = parts[0]
         ncyc = np.zeros(cycle.size, dtype=int)

@@ -51,3 +51,20 @@ def _some_runs(outputs, rows, n):
     ends = np.union1d(np.argmin(y, axis=0), np.argmax(y, axis=0))
     spread = np.linspace(0, rows.size - 1, max(n - ends.size, 0)).astype(int)
     return rows[np.union1d(ends, spread)]
+
+
+def extremes(x, y, columns=2000):
+    """(x, y) of a long curve cut to at most ``2 * columns`` points: the lowest and the highest
+    point of each of ``columns`` runs of equal length, in the order they come, so that drawn
+    ``columns`` pixels wide it shows every peak (a plain thinning would drop them). A curve of
+    up to ``2 * columns`` points is returned whole. For drawing only: never for a file."""
+    x, y = np.asarray(x, float), np.asarray(y, float)
+    if y.size <= 2 * columns:
+        return x, y
+    width = -(-y.size // columns)  # points a run, the last run padded with its last point
+    pad = columns * width - y.size
+    runs = np.concatenate([y, np.full(pad, y[-1])]).reshape(columns, width)
+    start = np.arange(columns) * width
+    lo, hi = start + runs.argmin(axis=1), start + runs.argmax(axis=1)
+    keep = np.minimum(np.sort(np.column_stack([lo, hi]), axis=1).ravel(), y.size - 1)
+    return x[keep], y[keep]

@@ -6,7 +6,7 @@ import matplotlib
 import numpy as np
 from matplotlib.figure import Figure
 
-from .curves import membership_at, period, runs_by_level, value_at  # noqa: F401 (the figures' API)
+from .curves import extremes, membership_at, period, runs_by_level, value_at  # noqa: F401
 
 
 def subplots(*args, figsize=(7, 4), **kw):
@@ -360,11 +360,13 @@ def figure_dynamic(result):
 
 def plot_ste_rotation(result, ax=None):
     """STE (µm) against the driver's rotation (deg) over several mesh cycles, with the mesh
-    cycles' boundaries marked when there are few of them."""
+    cycles' boundaries marked when there are few of them. A long curve is drawn through each
+    pixel column's lowest and highest point (``curves.extremes``): its peaks stay, and a full
+    revolution of a hunting-tooth pair (97,088 positions) draws as fast as a few cycles."""
     ax = _axes(ax, (9, 4))
     z1 = result.teeth_per_gear[0]
     rot = 360.0 * result.cycle_ratio / z1
-    ax.plot(rot, result.ste_um, lw=0.8)
+    ax.plot(*extremes(rot, result.ste_um), lw=0.8)
     n = int(result.mesh_cycle.max()) + 1 if result.mesh_cycle is not None else 1
     if n <= 12:
         for k in range(1, n):

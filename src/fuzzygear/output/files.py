@@ -29,31 +29,49 @@ def write_sweep_csv(res, path):
 def write_ste_csv(result, path):
     """``ste.csv``: cycle_ratio, ste_um, pairs_in_contact, angles (rad), the driver's rotation
     since the start (deg), the teeth in contact (driver/driven tooth numbers, in mesh order, of
-    each loaded drive-flank pair), pair forces (N) and load shares."""
+    each loaded drive-flank pair), pair forces (N) and load shares.
+
+    Written a block of rows at a time, each row by one format string (what ``csv.writer``
+    writes: no field here needs quoting), in time linear in the rows: a row at a time it was
+    quadratic (each row recomputed the whole ``pairs_in_contact`` and ``ste_um``), 118 s for
+    the 40,960 positions of 640 mesh cycles."""
     path = Path(path)
     cols = ["cycle_ratio", "ste_um", "pairs_in_contact", "theta1_rad", "theta2_rad",
             "driver_rotation_deg", "teeth_in_contact"]
     cols += [f"force_pair_{k}_N" for k in result.teeth]
     cols += [f"back_force_pair_{k}_N" for k in result.teeth]
-    share = result.load_sharing
     cols += [f"share_pair_{k}" for k in result.teeth]
+    n, pairs = result.cycle_ratio.size, len(result.teeth)
     z1 = result.teeth_per_gear[0]
-    rotation = 360.0 * result.cycle_ratio / z1 if z1 else np.full(result.cycle_ratio.size, np.nan)
+    rotation = 360.0 * result.cycle_ratio / z1 if z1 else np.full(n, np.nan)
+    numbers = (result.cycle_ratio, result.ste_um, result.pairs_in_contact, result.theta1,
+               result.theta2, rotation)
+    share = result.load_sharing  # each a property computed once, not once a block
     d1, d2 = result.tooth_numbers() if z1 else (None, None)
+    row = ",".join(["%.6f", "%.8g", "%d", "%.12g", "%.12g", "%.8g", "%s"]
+                   + ["%.8g"] * (2 * pairs) + ["%.6g"] * pairs) + "\r\n"
     with atomic_open(path, "w", newline="") as fh:
-        w = csv.writer(fh)
-        w.writerow(cols)
-        for i in range(len(result.cycle_ratio)):
-            loaded = np.flatnonzero(result.force[i] > 0)
-            teeth = " ".join(f"{d1[i, j]}/{d2[i, j]}" for j in loaded) if z1 else ""
-            row = [f"{result.cycle_ratio[i]:.6f}", f"{result.ste_um[i]:.8g}",
-                   int(result.pairs_in_contact[i]), f"{result.theta1[i]:.12g}",
-                   f"{result.theta2[i]:.12g}", f"{rotation[i]:.8g}", teeth]
-            row += [f"{v:.8g}" for v in result.force[i]]
-            row += [f"{v:.8g}" for v in result.back_force[i]]
-            row += [f"{v:.6g}" for v in share[i]]
-            w.writerow(row)
+        fh.write(",".join(cols) + "\r\n")
+        for start in range(0, n, ROWS):
+            part = slice(start, start + ROWS)
+            table = np.column_stack([v[part] for v in numbers] + [
+                result.force[part], result.back_force[part], share[part]])
+            teeth = (_teeth_in_contact(d1[part], d2[part], result.force[part]) if z1
+                     else [""] * len(table))
+            fh.write("".join(row % (*r[:6], t, *r[6:])
+                             for r, t in zip(table.tolist(), teeth, strict=True)))
     return path
+
+
+ROWS = 8192  # rows formatted at once: a few MB of text, whatever the number of positions
+
+
+def _teeth_in_contact(d1, d2, force):
+    """"d1/d2 ..." of each row: the tooth numbers of the pairs whose drive flanks carry
+    ``force``."""
+    names = np.char.add(np.char.add(d1.astype(str), "/"), d2.astype(str))
+    names = np.where(force > 0, names, "")
+    return [" ".join(filter(None, cells)) for cells in names.tolist()]
 
 
 def write_ste_outputs(result, out, drawer=None, extra=()):
