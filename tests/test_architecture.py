@@ -19,8 +19,9 @@ LAYERS = {
     "geometry": {"errors"},
     "model": {"geometry", "errors"},
     "stiffness": {"geometry", "model", "errors"},
-    # the solvers write their own results and caches whole (output.atomic: stdlib only)
-    "fem": {"geometry", "model", "output.atomic", "errors"},
+    # the solvers write their own results and caches whole (output.atomic: stdlib only); the
+    # FE starts processes (CalculiX, a pool) that must die with the command (processes)
+    "fem": {"geometry", "model", "output.atomic", "processes", "errors"},
     "ltca": {"geometry", "model", "fem", "output.atomic", "errors"},
     "case": {"geometry", "model", "stiffness", "fem", "ltca", "fuzzy", "errors"},
     "solve": {"case", "model", "fem", "ltca", "errors"},
@@ -29,7 +30,7 @@ LAYERS = {
     "analysis": {"case", "solve", "model", "fem", "ltca", "stiffness", "output", "errors"},
     "commands": {"errors", "processes", "fuzzy", "geometry", "model", "stiffness", "fem", "ltca",
                  "case", "solve", "output", "study", "analysis"},
-    "cli": {"commands", "output.terminal", "errors"},
+    "cli": {"commands", "output.terminal", "processes", "errors"},  # it takes SIGTERM
 }
 MAX_LINES = 500
 KERNELS = {"model/_static_kernel.py", "model/_dynamic_kernel.py", "model/contact.py"}

@@ -1,7 +1,8 @@
 """Command line: ``fuzzygear ste|params|study|fem|compare|identify|sweep|harris|validate``, each
 command in its module of ``fuzzygear.commands``. Units: mm, N, s, rad; STE in um.
 
-Bad input gives one line naming the field and exit code 2.
+Bad input gives one line naming the field and exit code 2; a full or failing disk one line and
+exit 75; Ctrl-C and SIGTERM one line and exit 130 and 143 (docs/reliability.md).
 """
 
 import sys
@@ -9,6 +10,7 @@ import sys
 import typer
 
 from .commands import compare, fem, harris, identify, params, ste, study, sweep, validate
+from .processes import stop_code, stop_words, take_sigterm
 
 app = typer.Typer(add_completion=False, no_args_is_help=True, rich_markup_mode=None,
                   help="MUBOCO-PR spur-gear transmission error with fuzzy uncertainty.")
@@ -22,13 +24,15 @@ app.command("validate")(validate.validate_cmd)
 def main():
     """The console entry point. It ends the process without the interpreter's teardown of
     numba, scipy, matplotlib and xarray (about a second here): every output is closed and
-    renamed into place, the run log committed and closed, the pools shut down, before."""
+    renamed into place, the run log committed and closed, the pools shut down, before.
+    SIGTERM is taken as Ctrl-C is (``processes.take_sigterm``)."""
+    take_sigterm()
     try:
         app()
         code = 0
-    except KeyboardInterrupt:
-        sys.stderr.write("interrupted\n")
-        code = 130
+    except KeyboardInterrupt as exc:
+        sys.stderr.write(f"{stop_words(exc)}\n")
+        code = stop_code(exc)
     except SystemExit as exc:
         code = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
     _exit(code)

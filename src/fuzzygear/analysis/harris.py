@@ -32,9 +32,9 @@ class HarrisMap:
         return float(self.torques[int(np.argmin(self.peak_to_peak_um[i]))])
 
 
-def harris_map(case, torques, reliefs, positions=None) -> HarrisMap:
+def harris_map(case, torques, reliefs, positions=None, progress=None) -> HarrisMap:
     """Peak-to-peak and mean STE of ``case`` at every torque (N mm) for every tip relief
-    (mm)."""
+    (mm); ``progress((i, j))`` after each (relief i, torque j)."""
     n = positions or case.solver.positions
     pp = np.zeros((len(reliefs), len(torques)))
     mean = np.zeros_like(pp)
@@ -44,6 +44,8 @@ def harris_map(case, torques, reliefs, positions=None) -> HarrisMap:
         for j, t in enumerate(torques):
             s = static_ste(_loaded(model, t), n, case.solver.xtol, case.solver.max_iter)
             pp[i, j], mean[i, j] = np.ptp(s.ste_um), s.ste_um.mean()
+            if progress is not None:
+                progress((i, j))
     return HarrisMap(np.asarray(torques, float), np.asarray(reliefs, float), pp, mean,
                      float(case.load.torque))
 

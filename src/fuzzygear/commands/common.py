@@ -1,15 +1,24 @@
-"""What the commands share: the console they print on, the one-line refusal (exit 2) or
-failure (exit 1) that ends a command, and the options that several take (a ``fuzzygear fem``
-folder, a list of values).
+"""What the commands share: the console they print on, the one-line refusal (exit 2),
+failure (exit 1), storage failure (exit 75 or 2) or stop by a signal (130, 143) that ends a
+command, and the options that several take (a ``fuzzygear fem`` folder, a list of values).
 """
 
+import sqlite3
 import sys
 from pathlib import Path
 
 import typer
 
-from ..errors import ConvergenceError, InputError, Interrupted
+from ..errors import (
+    ConvergenceError,
+    InputError,
+    Interrupted,
+    StorageError,
+    storage_error,
+    storage_kind,
+)
 from ..output.terminal import console as _console
+from ..processes import stop_code, stop_words
 
 console = _console()
 
@@ -23,19 +32,43 @@ def fail(exc, code):
 
 def guard(fn, *args, **kw):
     """Bad input: one line, exit 2. A failed computation (no convergence, a failed CalculiX or
-    integration run): one line, exit 1."""
+    integration run): one line, exit 1. A disk that is full or failing: one line, exit 75
+    (EX_TEMPFAIL); one that cannot be written: exit 2 (``errors.StorageError``). Ctrl-C or
+    SIGTERM: one line, exit 130 or 143."""
     try:
         return fn(*args, **kw)
     except InputError as exc:
         fail(exc, 2)
+    except StorageError as exc:
+        fail(exc, exc.code)
     except (ConvergenceError, RuntimeError) as exc:
         fail(" ".join(str(exc).split()), 1)
     except Interrupted as exc:
         sys.stderr.write(f"{exc}\n")
-        raise typer.Exit(130) from None
-    except KeyboardInterrupt:  # every output is renamed into place whole: none is half-written
-        sys.stderr.write("interrupted\n")
-        raise typer.Exit(130) from None
+        raise typer.Exit(exc.code) from None
+    except KeyboardInterrupt as exc:  # every output is renamed into place whole
+        sys.stderr.write(f"{stop_words(exc)}: no output is half-written\n")
+        raise typer.Exit(stop_code(exc)) from None
+    except (OSError, sqlite3.Error) as exc:
+        failure = _unwritten(exc)
+        fail(failure, failure.code)
+
+
+def _unwritten(exc):
+    """The ``StorageError`` of an output that could not be written, or ``exc`` raised again
+    where it is no failure of the storage."""
+    name = getattr(exc, "filename", None)
+    kind = storage_kind(exc, Path(name).parent if name else None)
+    if kind is None:
+        raise exc
+    what = f"cannot write {name}" if name else "cannot write an output"
+    return storage_error(kind, what, exc, "no output is half-written (each is whole or absent)")
+
+
+def stopped(exc, done, saved):
+    """The ``Interrupted`` of a command stopped by ``exc`` (Ctrl-C, SIGTERM): one line of what
+    was ``done`` and what is ``saved``."""
+    return Interrupted(f"{stop_words(exc)} {done}: {saved}", stop_code(exc))
 
 
 def read_fem(fem_dir, torque=None):

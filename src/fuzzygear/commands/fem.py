@@ -7,9 +7,9 @@ from typing import Annotated
 
 import typer
 
-from ..errors import InputError
+from ..errors import InputError, storage_error, storage_kind
 from ..output.atomic import output_folder
-from .common import console, guard
+from .common import console, guard, stopped
 
 
 def fem(
@@ -29,7 +29,7 @@ def _fem(config, out, positions, jobs):
     import numpy as np
 
     from ..case import build_model, fem_settings, load_case
-    from ..fem.reference import fem_ste
+    from ..fem.reference import fem_ste, saved_positions
     from ..fem.run import ccx_path, check_gmsh
     from ..output.files import write_fem_csv
 
@@ -44,7 +44,20 @@ def _fem(config, out, positions, jobs):
     model = build_model(case)
     cycles = np.arange(n) / n
     t = time.perf_counter()
-    results = fem_ste(model, material, settings, cycles, out, jobs)
+    try:
+        results = fem_ste(model, material, settings, cycles, out, jobs)
+    except KeyboardInterrupt as exc:  # the positions in flight are stopped, not finished
+        saved = saved_positions(model, material, settings, cycles, out)
+        raise stopped(exc, f"after {saved} of {n} positions", f"{saved} are saved under {out} "
+                      "(pos_*/result.json); the same command resumes") from None
+    except (OSError, RuntimeError) as exc:  # a full disk: said with the positions it holds
+        kind = storage_kind(exc, out)
+        if kind is None:
+            raise
+        saved = saved_positions(model, material, settings, cycles, out)
+        raise storage_error(kind, f"writing the FE results under {out} failed", exc,
+                            f"{saved} of {n} positions are saved under {out} "
+                            "(pos_*/result.json)") from None
     wall = time.perf_counter() - t
     rows = [r for r in results if "error" not in r]
     failed = [r for r in results if "error" in r]

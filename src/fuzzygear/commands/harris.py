@@ -9,7 +9,7 @@ import typer
 
 from ..errors import InputError
 from ..output.atomic import output_folder
-from .common import console, guard, parse_values
+from .common import console, guard, parse_values, stopped
 
 
 def harris(
@@ -37,7 +37,13 @@ def _harris(config, torques, relief, out):
         raise InputError("--torques", "torques must be positive (N mm)")
     if r.size == 0 or np.any(r < 0):
         raise InputError("--relief", "relief amounts must be >= 0 (mm)")
-    hm = harris_map(load_case(config), t, r)
+    done = []
+    try:
+        hm = harris_map(load_case(config), t, r, progress=done.append)
+    except KeyboardInterrupt as exc:
+        raise stopped(exc, f"after {len(done)} of {t.size * r.size} torque and relief points",
+                      "none is saved (harris.csv is written when the map is whole); the same "
+                      "command computes it again") from None
     output_folder(out)
     write_harris_csv(hm, out / "harris.csv")
     figures.save(plot_harris(hm), out / "harris.png")

@@ -8,7 +8,7 @@ from typing import Annotated
 
 import typer
 
-from ..errors import InputError
+from ..errors import InputError, Interrupted
 from .common import console, fail, guard, read_fem
 
 
@@ -40,7 +40,22 @@ def study(
     if plan:
         guard(_plan, config, out, workers)
     else:
-        guard(_study, config, out, workers, scheduler, quiet, new, fem_dir, verbose)
+        guard(_stoppable, config, out, workers, scheduler, quiet, new, fem_dir, verbose)
+
+
+def _stoppable(config, out, *args):
+    """``_study``; stopped by a signal where the run itself does not say so (starting the
+    pool, reading the log back), one line with what the run log holds."""
+    from ..processes import stop_code, stop_words
+    from ..study.runlog import saved_line
+
+    try:
+        _study(config, out, *args)
+    except KeyboardInterrupt as stop:
+        log = Path(out) / "runlog.sqlite"
+        saved = saved_line(log) if log.is_file() else "nothing is saved yet"
+        raise Interrupted(f"{stop_words(stop)}: {saved}; the same command resumes",
+                          stop_code(stop)) from None
 
 
 def _plan(config, out, workers):

@@ -10,7 +10,7 @@ import typer
 
 from ..errors import InputError
 from ..output.atomic import output_folder
-from .common import console, guard, parse_values
+from .common import console, guard, parse_values, stopped
 
 
 def sweep(
@@ -69,6 +69,10 @@ def _sweep(config, speeds, out, settle, read, workers, quiet, rtol, max_settle):
             res = speed_sweep(model, w, dynamic_settings(case), settle, read,
                               progress=lambda i, _: bar.advance(i - bar.done), executor=ex,
                               rtol=rtol, max_settle=max_settle)
+        except KeyboardInterrupt as exc:
+            raise stopped(exc, f"after {bar.done} of {w.size} speeds", "none is saved "
+                          "(sweep.csv is written when every speed is done); the same command "
+                          "runs them again") from None
         finally:
             bar.close()
     output_folder(out)

@@ -173,7 +173,7 @@ def gear_pair_mesh(bodies, contact_points, sizes: MeshSizes, bore_radius, zone_c
     """
     import gmsh
 
-    gmsh.initialize(["-noenv"])
+    _gmsh_initialize(gmsh)
     try:
         gmsh.option.setNumber("General.Terminal", 0)
         gmsh.model.add("pair")
@@ -217,6 +217,21 @@ def gear_pair_mesh(bodies, contact_points, sizes: MeshSizes, bore_radius, zone_c
         return mesh
     finally:
         gmsh.finalize()
+
+
+def _gmsh_initialize(gmsh):
+    """``gmsh.initialize``, the process's SIGINT and SIGTERM handlers kept: gmsh sets SIGTERM
+    to the default action (and, interruptible, SIGINT too), so that a signal killed the
+    command at once, with no line and no word of what it had saved."""
+    import signal
+    import threading
+
+    keep = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
+    gmsh.initialize(["-noenv"], interruptible=False)
+    if threading.current_thread() is threading.main_thread():  # where handlers can be set
+        for sig, handler in keep.items():
+            if handler is not None:
+                signal.signal(sig, handler)
 
 
 def _shape_derivatives(kind):

@@ -16,15 +16,15 @@ material, FE settings and cycle ratio are those asked for, and recomputed otherw
 import hashlib
 import json
 import subprocess
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from ..errors import InputError
+from ..errors import InputError, storage_kind
 from ..model import MubocoPR, static_ste
 from ..output.atomic import write_text
+from ..processes import process_pool
 from . import bracket
 from .deck import Material, rotation_steps, write_deck
 from .mesh import MeshSizes, gear_pair_mesh, modified_sides
@@ -208,6 +208,8 @@ def _job(args):
     try:
         res = solve_position(*args)
     except (RuntimeError, OSError, ValueError, subprocess.SubprocessError) as exc:
+        if storage_kind(exc, folder.parent) is not None:
+            raise  # a full disk (CalculiX's files, result.json) is the command's to say
         folder.mkdir(parents=True, exist_ok=True)
         msg = f"{type(exc).__name__}: {exc}"
         (folder / "error.txt").write_text(msg + "\n")
@@ -222,10 +224,29 @@ def fem_ste(model, material, settings, cycles, out, jobs=1):
     carry the model's profile modifications and pitch deviations; runout is refused (the FE
     holds each gear at a hub centred on its teeth)."""
     check_fem_flanks(model)
-    out = Path(out)
-    args = [(model, material, settings, float(c), out / f"pos_{i:03d}_{c:.4f}")
-            for i, c in enumerate(cycles)]
+    args = [(model, material, settings, float(c), folder)
+            for c, folder in zip(cycles, position_folders(cycles, out), strict=True)]
     if jobs <= 1:
         return [_job(a) for a in args]
-    with ProcessPoolExecutor(jobs) as ex:
+    # a signal kills the workers and their CalculiX runs rather than waiting for the positions
+    # in flight (minutes each); each position's result.json is whole or absent
+    with process_pool(jobs) as ex:
         return list(ex.map(_job, args))
+
+
+def position_folders(cycles, out):
+    """The folder of each position of ``fem_ste``'s cycle ratios ``cycles`` under ``out``."""
+    return [Path(out) / f"pos_{i:03d}_{c:.4f}" for i, c in enumerate(cycles)]
+
+
+def saved_positions(model, material, settings, cycles, out) -> int:
+    """How many of the positions ``fem_ste`` would solve into ``out`` hold a result that it
+    would reuse (what a rerun does not solve again)."""
+    n = 0
+    for c, folder in zip(cycles, position_folders(cycles, out), strict=True):
+        try:
+            res = json.loads((folder / "result.json").read_text())
+        except (OSError, ValueError):
+            continue
+        n += res.get("key") == position_key(model, material, settings, float(c)) and _settled(res)
+    return n

@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
+from ..processes import pdeathsig_child
 
 CCX_PACKAGE = "calculix-ccx"
 
@@ -37,8 +38,11 @@ def run_ccx(deck: Path, threads=1, timeout=3600):
     """Run ``ccx`` on ``deck`` (a .inp file) in its folder; returns the .dat path."""
     env = dict(os.environ, OMP_NUM_THREADS=str(threads), CCX_NPROC_EQUATION_SOLVER=str(threads))
     job = deck.with_suffix("")
+    # killed with the process that runs it, however that ends: a worker killed by a stopped
+    # command, or the command itself (``processes.pdeathsig_child``)
     p = subprocess.run([ccx_path(), "-i", job.name], cwd=deck.parent, env=env,
-                       capture_output=True, text=True, timeout=timeout)
+                       capture_output=True, text=True, timeout=timeout,
+                       preexec_fn=pdeathsig_child)
     (deck.parent / f"{job.name}.log").write_text(p.stdout + p.stderr)
     dat = deck.with_suffix(".dat")
     if p.returncode != 0 or "*ERROR" in p.stdout or not dat.exists():

@@ -31,6 +31,10 @@ def atomic_path(path):
     try:
         yield tmp
         os.replace(tmp, path)
+    except OSError as exc:
+        if exc.filename is None or exc.filename == str(tmp):
+            exc.filename = str(path)  # a full disk names the output, not its temporary file
+        raise
     finally:
         tmp.unlink(missing_ok=True)
 

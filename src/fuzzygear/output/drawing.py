@@ -11,8 +11,9 @@ the processes fork with: a large study's own process forks its outputs' writers 
 import multiprocessing as mp
 import os
 import sys
-from concurrent.futures import ProcessPoolExecutor
 from contextlib import ExitStack, contextmanager
+
+from ..processes import process_pool
 
 PLOTS = ("fuzzygear.output.figures",)
 # a study's helpers: one for the figures, one for the dataset, so that matplotlib's import
@@ -28,13 +29,11 @@ def helper(modules=PLOTS):
     if (os.cpu_count() or 1) < 2 or "fork" not in mp.get_all_start_methods():
         yield None
         return
-    ex = ProcessPoolExecutor(1, mp_context=mp.get_context("fork"), initializer=_ready,
-                             initargs=(tuple(modules),))
-    ex.submit(_nothing)  # start it now
-    try:
+    # killed, not waited for, when a signal or an error ends the block; it dies with this
+    # process however that ends (``processes.process_pool``)
+    with process_pool(1, mp.get_context("fork"), _ready, (tuple(modules),)) as ex:
+        ex.submit(_nothing)  # start it now
         yield ex
-    finally:
-        ex.shutdown(wait=True, cancel_futures=True)
 
 
 @contextmanager
@@ -106,9 +105,8 @@ def forking(tasks):
     global _FORKED
     _FORKED = tasks
     try:
-        with ProcessPoolExecutor(min(len(tasks), os.cpu_count() or 1),
-                                 mp_context=mp.get_context("fork"),
-                                 initializer=_forked_ready) as ex:
+        with process_pool(min(len(tasks), os.cpu_count() or 1), mp.get_context("fork"),
+                          _forked_ready) as ex:
             yield {k: ex.submit(_forked_task, k) for k in tasks}
     finally:
         _FORKED = None

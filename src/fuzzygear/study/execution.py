@@ -8,7 +8,7 @@ import os
 from contextlib import contextmanager
 
 from ..errors import InputError
-from ..processes import ignore_interrupt
+from ..processes import process_pool
 
 MODEL = "fuzzygear.study.model"  # what a study's workers import before their first task
 
@@ -43,10 +43,9 @@ def study_executor(workers=None, scheduler=None, preload=MODEL):
     if n == 1:
         yield None, "in this process"
         return
-    from concurrent.futures import ProcessPoolExecutor
-
-    with ProcessPoolExecutor(max_workers=n, mp_context=_fork_server(preload),
-                             initializer=ignore_interrupt) as ex:
+    # the workers end with this process however it ends, and are killed, not waited for,
+    # when a signal or an error ends the block (``processes.process_pool``)
+    with process_pool(n, _fork_server(preload)) as ex:
         yield ex, f"on a local process pool ({n} workers)"
 
 

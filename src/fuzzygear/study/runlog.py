@@ -10,6 +10,12 @@ missing, identical parameter sets run once, and a stored value can never be read
 another parameter. A log made by a different study (other fingerprint) is refused unless the
 caller asks for a new study, in which case the old file is kept under another name, never
 deleted.
+
+A log that cannot be opened is called damaged only when it is: its header is not SQLite's or
+its pages fail ``PRAGMA quick_check``, read without writing anything, on a disk that can be
+written. A full disk, a failing one or a denied permission is said to be that, with the
+number of evaluations the log holds (``StorageError``): a full disk often reaches SQLite as an
+I/O error, and advising a user to set an intact log aside is how data gets lost.
 """
 
 import json
@@ -20,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import InputError
+from ..errors import InputError, storage_error, storage_kind
 
 SCHEMA = """
 CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT);
@@ -144,8 +150,15 @@ class RunLog:
         except sqlite3.DatabaseError as exc:
             if self.db is not None:
                 self.db.close()
-            raise InputError("--out", f"{self.path} is damaged ({exc}): not a readable run log; "
-                             "pass --new to keep it as a .bak file and start afresh") from None
+            raise open_error(self.path, exc) from None
+
+    def saved_line(self, total=None) -> str:
+        """"N [of total] evaluations are saved in PATH", counted in the open log."""
+        try:
+            n = self.db.execute("SELECT COUNT(*) FROM runs WHERE status='ok'").fetchone()[0]
+        except sqlite3.Error:
+            return saved_line(self.path, total)
+        return f"{n}{'' if total is None else f' of {total}'} evaluations are saved in {self.path}"
 
     def _bind(self, fingerprint, config_text):
         """Open the log, start a new one or check that it is this study's."""
@@ -202,9 +215,15 @@ class RunLog:
         The last close checkpoints the WAL into the database file and syncs it: 0.2 s of a
         4-parameter study, which this process spent waiting on the disk with nothing else to
         do. The log must not be used after this call."""
-        closer = threading.Thread(target=self.db.close, name="runlog-close")
+        closer = threading.Thread(target=self._close_quietly, name="runlog-close")
         closer.start()
         return closer
+
+    def _close_quietly(self):
+        try:
+            self.db.close()
+        except sqlite3.Error:  # a checkpoint that failed (a full disk): the WAL keeps them
+            pass
 
     def unsettled(self, names, points, max_attempts: int) -> np.ndarray:
         """Indices of the rows of ``points`` still to run: not in the log, or failed fewer than
@@ -303,3 +322,68 @@ class RunLog:
     def failures(self):
         return [(json.loads(p), e, a) for p, e, a in self.db.execute(
             "SELECT params, error, attempts FROM runs WHERE status='failed'")]
+
+
+def open_error(path, exc):
+    """What to say of a run log at ``path`` that ``exc`` (an ``sqlite3.DatabaseError``) kept
+    from opening: a ``StorageError`` for a disk that is full, failing or denied; "damaged" only
+    for a file whose header or pages are bad (``damage``) on a disk that can be written; else
+    "not a run log" (another program's SQLite file)."""
+    folder = Path(path).parent
+    kind = storage_kind(exc, folder)
+    if kind is not None:
+        return storage_error(kind, f"cannot open the run log {path}", exc, saved_line(path))
+    bad = damage(path)
+    if bad is not None:
+        return InputError("--out", f"{path} is damaged ({bad}): not a readable run log; pass "
+                          "--new to keep it as a .bak file and start afresh")
+    return InputError("--out", f"{path} is not a fuzzygear run log ({exc}); pass --new to keep "
+                      "it as a .bak file and start afresh, or choose another --out")
+
+
+SQLITE_HEADER = b"SQLite format 3\x00"
+
+
+def damage(path):
+    """Why the file at ``path`` is not a sound SQLite database (its header, or the first
+    problem ``PRAGMA quick_check`` finds), or None when it is. Read-only: the file is opened
+    immutable, so nothing is written, not even the shared-memory file a WAL log needs."""
+    path = Path(path)
+    try:
+        with path.open("rb") as fh:
+            head = fh.read(len(SQLITE_HEADER))
+    except OSError:
+        return None  # unreadable: a permission (said as such), not damage
+    if head and head != SQLITE_HEADER:
+        return "its header is not SQLite's"
+    try:
+        db = sqlite3.connect(f"{path.resolve().as_uri()}?immutable=1", uri=True)
+        try:
+            first = db.execute("PRAGMA quick_check").fetchone()[0]
+        finally:
+            db.close()
+    except sqlite3.DatabaseError as exc:
+        return str(exc)
+    return None if first == "ok" else first
+
+
+def saved_line(path, total=None) -> str:
+    """"N evaluations are saved in PATH", read without a write lock: through a read-only
+    connection, which sees the commits still in the WAL; where that cannot open (a full disk:
+    its shared memory), immutable, the count the log's main file holds, which those commits
+    can only add to ("at least"); or a plain statement where even that cannot be read."""
+    of = "" if total is None else f" of {total}"
+    uri = Path(path).resolve().as_uri()
+    for mode, least in (("mode=ro", ""), ("immutable=1", "at least ")):
+        try:
+            db = sqlite3.connect(f"{uri}?{mode}", uri=True)
+            try:
+                n = db.execute("SELECT COUNT(*) FROM runs WHERE status='ok'").fetchone()[0]
+            finally:
+                db.close()
+        except (sqlite3.Error, OSError):
+            continue
+        wal = Path(f"{path}-wal")
+        least = least if wal.exists() and wal.stat().st_size > 0 else ""
+        return f"{least}{n}{of} evaluations are saved in {path}"
+    return f"the evaluations saved in {path} are kept"

@@ -2,6 +2,7 @@
 export, draw, report."""
 
 import contextlib
+import sqlite3
 import time
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -9,15 +10,16 @@ from pathlib import Path
 import numpy as np
 
 from ..case.study import StudyConfig
-from ..errors import Interrupted
+from ..errors import Interrupted, storage_error, storage_kind
 from ..fuzzy import plan_transformation
 from ..fuzzy.adaptive import refine
 from ..fuzzy.transformation import evaluate, retransform
 from ..output.atomic import output_folder
+from ..processes import stop_code, stop_words
 from .lock import folder_lock
 from .model import SteModel
 from .progress import Progress
-from .runlog import RunLog
+from .runlog import RunLog, saved_line
 
 
 @dataclass
@@ -56,8 +58,8 @@ def study_folder(cfg: StudyConfig, out, new=False):
     or a run log that is damaged or another study's (unless ``new``). Creates nothing but the
     folder and its lock file."""
     out = output_folder(out)
-    with folder_lock(out):
-        log = out / "runlog.sqlite"
+    log = out / "runlog.sqlite"
+    with folder_lock(out, lambda: saved_line(log) if log.is_file() else ""):
         if (log.exists() or log.is_symlink()) and not new:
             RunLog(log, cfg.fingerprint()).close()
         yield out
@@ -184,11 +186,19 @@ def _run_locked(cfg, out, executor, where, quiet, new, config_text, outputs, mod
                     plan, _, _, errors = refine(plan, curves, ok, through_log, cfg.fuzzy.rtol)
             if cfg.study.sobol_samples:
                 mc = _monte_carlo(cfg, names, through_log)
-        except KeyboardInterrupt:
+        except KeyboardInterrupt as stop:
             prog.close()
             saved = log.settled(MAX_ATTEMPTS)
-            raise Interrupted(f"interrupted: {saved} of {plan.n_evaluations} evaluations are "
-                              f"saved in {log.path}; the same command resumes") from None
+            raise Interrupted(f"{stop_words(stop)}: {saved} of {plan.n_evaluations} "
+                              f"evaluations are saved in {log.path}; the same command resumes",
+                              stop_code(stop)) from None
+        except (sqlite3.Error, OSError) as exc:  # a commit that failed: a full disk, most likely
+            kind = storage_kind(exc, out)
+            if kind is None:
+                raise
+            prog.close()
+            raise storage_error(kind, f"writing the run log {log.path} failed", exc,
+                                log.saved_line(plan.n_evaluations)) from None
         finally:
             prog.close()
         phases["evaluations"] = time.perf_counter() - t0
@@ -212,17 +222,31 @@ def _run_locked(cfg, out, executor, where, quiet, new, config_text, outputs, mod
             fem=fem, phases=phases, probabilistic=mc,
         )
         if outputs:
-            try:
-                _write_outputs(outcome, cfg, out, config_text, quiet, t0, drawer)
-            except KeyboardInterrupt:
-                raise Interrupted(f"interrupted while writing the outputs (each is the old one "
-                                  f"or the new one, whole): all {res.n_evaluations} evaluations "
-                                  f"are in {out / 'runlog.sqlite'}; the same command writes them "
-                                  "again") from None
+            _outputs_or_say_why(outcome, cfg, out, config_text, quiet, t0, drawer)
         outcome.wall_s = time.perf_counter() - t0
         return outcome
     finally:
         closer.join()
+
+
+def _outputs_or_say_why(outcome, cfg, out, config_text, quiet, t0, drawer):
+    """``_write_outputs``, or, stopped by a signal or a full disk, the one line to say so:
+    every output is the old one or the new one, whole, and the run log holds every
+    evaluation, so the same command writes them again."""
+    saved = (f"all {outcome.result.n_evaluations} evaluations are in "
+             f"{out / 'runlog.sqlite'}")
+    try:
+        _write_outputs(outcome, cfg, out, config_text, quiet, t0, drawer)
+    except KeyboardInterrupt as stop:
+        raise Interrupted(f"{stop_words(stop)} while writing the outputs (each is the old one "
+                          f"or the new one, whole): {saved}; the same command writes them "
+                          "again", stop_code(stop)) from None
+    except Exception as exc:  # a helper's error comes as its own type (netCDF's, PNG's)
+        kind = storage_kind(exc, out)
+        if kind is None:
+            raise
+        raise storage_error(kind, f"writing the outputs in {out} failed", exc,
+                            saved) from None
 
 
 # bytes of run curves up to which the whole result goes to the helpers (``_drawn``); above
