@@ -120,6 +120,9 @@ def build_flanks(geo: GeometrySection, pair: GearPair):
             if v is not None:
                 given[key] = tuple(v) if isinstance(v, list) else v
         specs.append(flank_spec(pair, side, FlankInput(**given)))
+    from ..geometry.bounds import check_runout
+
+    check_runout(pair, specs[0].runout, specs[1].runout)  # the pair still runs, not jams
     return None if all(s.perfect for s in specs) else tuple(specs)
 
 
@@ -172,5 +175,5 @@ def fem_settings(case: CaseConfig):
     bore = radii[0] if radii[0] == radii[1] else radii
     sizes = MeshSizes(f.contact_size, f.contact_radius, f.zone_size, f.zone_radius,
                       f.far_size, f.body_size)
-    settings = FemSettings(bore, sizes, f.penalty, tuple(f.step_factors))
+    settings = FemSettings(bore, sizes, f.penalty, tuple(f.step_factors), max_nodes=f.max_nodes)
     return settings, Material(case.material.E, case.material.nu)

@@ -110,6 +110,8 @@ _DOC = {
     "fem.step_factors": ("-", "hub rotations as multiples of the model's estimate; must "
                               "bracket the torque"),
     "fem.study_positions": ("-", "cycle ratios a study with solver.kind = \"fem\" evaluates"),
+    "fem.max_nodes": ("-", "nodes a position's mesh may have, estimated from the sizes before "
+                           "meshing (or `fuzzygear fem --max-nodes`)"),
     "fuzzy.levels": ("-", "membership levels mu_j = j/levels"),
     "fuzzy.scheme": ("-", "\"general\", \"reduced\", \"grid\", \"extended\" or "
                           "\"adaptive\""),

@@ -175,6 +175,9 @@ class FemSection(_Section):
     step_factors: list[float] = Field([2.0, 3.0], min_length=2, max_length=8)
     # the cycle ratios a study evaluates with solver.kind = "fem"
     study_positions: list[float] = Field([0.2], min_length=1, max_length=64)
+    # nodes a position's mesh may have, estimated from the sizes before gmsh starts
+    # (``fem.estimate``): the finest mesh of the README's convergence table has 177,330
+    max_nodes: int = Field(250_000, ge=1)
 
     @field_validator("step_factors")
     @classmethod

@@ -131,6 +131,7 @@ _LATER_GEOMETRY = set(_FlankKeys.model_fields) | {"pitch_deviations"}
 
 
 def _without_later_defaults(data):
+    data.get("fem", {}).pop("max_nodes", None)  # a limit, not what the evaluations compute
     geo = data.get("geometry", {})
     for part in (geo, geo.get("pinion", {}), geo.get("gear", {})):
         for key in _LATER_GEOMETRY:
@@ -177,6 +178,11 @@ def _check_fem_study(cfg):
         if not set(getattr(cfg.study, key)) <= at:
             raise InputError(f"study.{key}", f"with solver.kind = \"fem\" it must be among "
                              f"fem.study_positions {sorted(at)}")
+    from ..fem.reference import check_mesh
+    from .build import fem_settings
+
+    case = cfg.case
+    check_mesh(build_model(case), fem_settings(case)[0], cfg.fem.study_positions)
 
 
 def crisp_values(case: CaseConfig, model=None) -> dict:

@@ -18,34 +18,47 @@ def fem(
     positions: Annotated[int | None, typer.Option("--positions", help="mesh positions "
                                                   "(default: fem.positions)")] = None,
     jobs: Annotated[int, typer.Option("--jobs", help="positions solved at once")] = 1,
+    max_nodes: Annotated[int | None, typer.Option(
+        "--max-nodes", help="nodes a position's mesh may have, estimated before meshing "
+        "(default: fem.max_nodes)")] = None,
 ):
     """Finite-element reference STE (gmsh + CalculiX, plane strain contact): DIR/fem_ste.csv."""
-    guard(_fem, config, out, positions, jobs)
+    guard(_fem, config, out, positions, jobs, max_nodes)
 
 
-def _fem(config, out, positions, jobs):
+def _fem(config, out, positions, jobs, max_nodes=None):
+    import sys
     import time
+    from dataclasses import replace
 
     import numpy as np
 
     from ..case import build_model, fem_settings, load_case
-    from ..fem.reference import fem_ste, saved_positions
+    from ..fem.reference import check_mesh, fem_ste, saved_positions
     from ..fem.run import ccx_path, check_gmsh
     from ..output.files import write_fem_csv
 
-    ccx_path()
-    check_gmsh()
     case = load_case(config)
-    output_folder(out)
     n = positions or case.fem.positions
     if n < 1 or jobs < 1:
         raise InputError("--positions", "positions and jobs must be at least 1")
+    if max_nodes is not None and max_nodes < 1:
+        raise InputError("--max-nodes", f"must be at least 1, got {max_nodes}")
     settings, material = fem_settings(case)
+    if max_nodes is not None:
+        settings = replace(settings, max_nodes=max_nodes)
     model = build_model(case)
     cycles = np.arange(n) / n
+    # the mesh is estimated first: sizes that would mesh for hours are refused at once
+    nodes = check_mesh(model, settings, cycles)
+    ccx_path()
+    check_gmsh()
+    output_folder(out)
+    sys.stderr.write(f"mesh: about {nodes:,.0f} nodes a position (estimated; limit "
+                     f"{settings.max_nodes:,}: fem.max_nodes or --max-nodes)\n")
     t = time.perf_counter()
     try:
-        results = fem_ste(model, material, settings, cycles, out, jobs)
+        results = fem_ste(model, material, settings, cycles, out, jobs, check=False)
     except KeyboardInterrupt as exc:  # the positions in flight are stopped, not finished
         saved = saved_positions(model, material, settings, cycles, out)
         raise stopped(exc, f"after {saved} of {n} positions", f"{saved} are saved under {out} "

@@ -37,6 +37,10 @@ def study(
     process; a larger one on all cores."""
     if workers is not None and scheduler:
         fail(InputError("--workers", "give --workers or --scheduler, not both"), 2)
+    if scheduler:
+        from ..study.execution import scheduler_address
+
+        guard(scheduler_address, scheduler)  # refused before the folder is touched
     if plan:
         guard(_plan, config, out, workers)
     else:

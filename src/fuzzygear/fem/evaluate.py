@@ -10,13 +10,14 @@ import tempfile
 
 import numpy as np
 
-from .reference import check_fem_flanks, solve_position
+from .reference import check_fem_flanks, check_mesh, solve_position
 
 
 def fem_study_ste(model, material, settings, positions) -> np.ndarray:
     """FE STE (um) of ``model`` (its geometry, load and flanks) at the cycle ratios
     ``positions``, with ``material`` and ``settings`` (``FemSettings``)."""
     check_fem_flanks(model)
+    check_mesh(model, settings, positions)  # a study's evaluation is refused, not meshed
     out = []
     with tempfile.TemporaryDirectory(prefix="fuzzygear-fem-") as tmp:
         for i, c in enumerate(positions):

@@ -16,7 +16,7 @@ material, FE settings and cycle ratio are those asked for, and recomputed otherw
 import hashlib
 import json
 import subprocess
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -27,6 +27,7 @@ from ..output.atomic import write_text
 from ..processes import process_pool
 from . import bracket
 from .deck import Material, rotation_steps, write_deck
+from .estimate import estimate_nodes
 from .mesh import MeshSizes, gear_pair_mesh, modified_sides
 from .run import hub_moment, read_contact_forces, read_reactions, run_ccx
 
@@ -37,13 +38,15 @@ RESULT_FORMAT = 2  # result.json layout; older results are recomputed
 class FemSettings:
     """bore_radius : hub radius of both gears, or (driver, driven), mm; penalty : contact
     slope, MPa/mm; step_factors : the first prescribed rotations as multiples of the MUBOCO-PR
-    estimate (more are added until two bracket the target torque: ``bracket``)."""
+    estimate (more are added until two bracket the target torque: ``bracket``); max_nodes :
+    the nodes a position's mesh may have, estimated before gmsh starts (``check_mesh``)."""
 
     bore_radius: float = 20.0
     sizes: MeshSizes = field(default_factory=MeshSizes)
     penalty: float = 1e8
     step_factors: tuple = (2.0, 3.0)
     threads: int = 1
+    max_nodes: int = 250_000
 
 
 def position_layout(model: MubocoPR, c):
@@ -180,7 +183,8 @@ def check_fem_flanks(model: MubocoPR):
 def position_key(model: MubocoPR, material, settings, c):
     """What a position's result depends on: the gear pair (outlines, centre distance), the
     torque, the material, the FE settings and the cycle ratio (a hash)."""
-    parts = [repr(model.mesh_pair), model.torque, asdict(material), asdict(settings), float(c),
+    kept = {k: v for k, v in asdict(settings).items() if k != "max_nodes"}  # a limit only
+    parts = [repr(model.mesh_pair), model.torque, asdict(material), kept, float(c),
              RESULT_FORMAT]
     if model.flanks is not None:  # (perfect gears keep the keys of results stored before)
         parts.append(repr(model.mesh_flanks))
@@ -218,12 +222,50 @@ def _job(args):
     return res
 
 
-def fem_ste(model, material, settings, cycles, out, jobs=1):
+def mesh_estimates(model, settings, cycles):
+    """The estimated node count of each position's mesh (``estimate.estimate_nodes``), before
+    gmsh starts: a few milliseconds each, integrated no further than is needed to tell a mesh
+    over ``settings.max_nodes``."""
+    bores = np.broadcast_to(np.asarray(settings.bore_radius, float), (2,))
+    out = []
+    for c in cycles:
+        bodies, pts, _, pitch, _ = position_layout(model, float(c))
+        out.append(estimate_nodes(bodies, pts, settings.sizes, bores, pitch,
+                                  settings.max_nodes))
+    return out
+
+
+SIZE_KEYS = {"contact": "fem.contact_size", "mesh_zone": "fem.zone_size",
+             "far": "fem.far_size", "body": "fem.body_size"}
+
+
+def check_mesh(model, settings, cycles):
+    """The largest estimated node count of the positions at ``cycles``; refused
+    (``InputError`` naming the mesh size most to blame, and the limit) above
+    ``settings.max_nodes``, before any mesh is made."""
+    most = max(mesh_estimates(model, settings, cycles))
+    if most <= settings.max_nodes:
+        return most
+    default, c = MeshSizes(), [cycles[0]]
+    # the size to blame: the one whose default value alone brings the estimate down most
+    blame = min(SIZE_KEYS, key=lambda k: mesh_estimates(model, replace(
+        settings, sizes=replace(settings.sizes, **{k: getattr(default, k)})), c)[0])
+    raise InputError(SIZE_KEYS[blame], f"{getattr(settings.sizes, blame):g} mm (default "
+                     f"{getattr(default, blame):g}) makes a mesh of about {most:.3g} nodes a "
+                     f"position (estimated before meshing), more than fem.max_nodes = "
+                     f"{settings.max_nodes}: coarsen the mesh or raise fem.max_nodes "
+                     "(fuzzygear fem --max-nodes)")
+
+
+def fem_ste(model, material, settings, cycles, out, jobs=1, check=True):
     """FE STE at each cycle ratio, ``jobs`` positions at a time; returns one dict per position:
     its result, or {"cycle_ratio", "error"} where it failed (rerun to retry those). The teeth
     carry the model's profile modifications and pitch deviations; runout is refused (the FE
-    holds each gear at a hub centred on its teeth)."""
+    holds each gear at a hub centred on its teeth), and so is a mesh estimated over
+    ``settings.max_nodes`` nodes (``check_mesh``; ``check=False``: the caller has)."""
     check_fem_flanks(model)
+    if check:
+        check_mesh(model, settings, cycles)
     args = [(model, material, settings, float(c), folder)
             for c, folder in zip(cycles, position_folders(cycles, out), strict=True)]
     if jobs <= 1:

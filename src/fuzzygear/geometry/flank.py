@@ -165,7 +165,7 @@ def flank_spec(pair, side, given: FlankInput) -> FlankSpec:
     if period <= 0:
         raise InputError(f"{key}.profile_form_period", "must be > 0 mm")
     pitch = _pitch(g, key, given)
-    return FlankSpec(
+    spec = FlankSpec(
         s_active=(sa, se), tip_relief=given.tip_relief, s_ta=s_ta,
         tip_shape=given.tip_relief_shape, root_relief=given.root_relief, s_fa=s_fa,
         root_shape=given.root_relief_shape, crowning=given.profile_crowning,
@@ -173,6 +173,11 @@ def flank_spec(pair, side, given: FlankInput) -> FlankSpec:
         form_amplitude=given.profile_form_amplitude, form_period=period,
         pitch=tuple(_positions(pitch) * g.base_radius / g.pitch_radius), runout=given.runout,
         runout_phase=given.runout_phase)
+    if not spec.perfect:
+        from .bounds import check_profile
+
+        check_profile(g, key, spec, given)  # no more than the tooth can take
+    return spec
 
 
 def _positions(f):

@@ -5,12 +5,30 @@ All three are ``concurrent.futures`` executors (or None), so the study has one c
 
 import multiprocessing as mp
 import os
+import re
 from contextlib import contextmanager
 
 from ..errors import InputError
 from ..processes import process_pool
 
 MODEL = "fuzzygear.study.model"  # what a study's workers import before their first task
+
+# a scheduler's address as distributed takes it: [protocol://]host:port, the host a name, an
+# IPv4 address or a bracketed IPv6 one
+_ADDRESS = re.compile(r"^(?:(?:tcp|tls|ws|wss|ucx)://)?(?:[A-Za-z0-9_.-]+|\[[0-9A-Fa-f:.]+\])"
+                      r":(\d{1,5})$")
+
+
+def scheduler_address(address, field="--scheduler"):
+    """``address`` checked as a Dask scheduler's, ``tcp://HOST:PORT`` (``HOST:PORT``; tls,
+    ws, wss and ucx likewise): refused with one line (``InputError``) before anything starts,
+    where distributed gave a traceback of 199 lines."""
+    m = _ADDRESS.match(address.strip())
+    if m is None or not 0 < int(m.group(1)) < 65536:
+        raise InputError(field, f"{address!r} is not a Dask scheduler address: give "
+                                "tcp://HOST:PORT (port 1 to 65535; tls://, ws://, wss:// or "
+                                "ucx:// likewise)")
+    return address.strip()
 
 
 @contextmanager
@@ -22,15 +40,17 @@ def study_executor(workers=None, scheduler=None, preload=MODEL):
     runs in this process. ``preload``: the module the pool's workers import before their first
     task.
     """
+    field = "--scheduler" if scheduler else "DASK_SCHEDULER_ADDRESS"
     scheduler = scheduler or os.environ.get("DASK_SCHEDULER_ADDRESS")
     if scheduler:
+        scheduler = scheduler_address(scheduler, field)
         from distributed import Client
 
         try:
             client = Client(scheduler, timeout="20s")
-        except OSError as exc:
-            raise InputError("--scheduler", f"cannot reach Dask scheduler {scheduler}: "
-                                            f"{exc}") from None
+        except (OSError, ValueError, TypeError) as exc:
+            raise InputError(field, f"cannot reach Dask scheduler {scheduler}: "
+                                    f"{exc}") from None
         try:
             n = len(client.scheduler_info().get("workers", {}))
             yield client.get_executor(), f"on the Dask cluster {scheduler} ({n} workers)"
