@@ -13,6 +13,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from bench_revolution import HUNTING as HUNTING_STE
 
 from fuzzygear.case import build_model, fem_settings, load_case
 from fuzzygear.fem.estimate import estimate_nodes
@@ -21,22 +22,9 @@ from fuzzygear.fem.reference import position_layout
 
 ROOT = Path(__file__).resolve().parents[1]
 CASES = ROOT / "validation" / "cases"
-HUNTING = """
-[geometry]
-module = 3.0
-face_width = 20.0
-fillet_radius = 0.75
-backlash = 0.07
-bore_radius = 20.0
-[geometry.pinion]
-teeth = 37
-[geometry.gear]
-teeth = 41
-[model.tooth]
-k_phi = 1.15e7
-[model.contact]
-k_con = 3.48e6
-"""
+# the hunting-tooth pair of bench_revolution, on hubs (the FE holds the gears there)
+HUNTING = HUNTING_STE.format(cycles=1).replace("backlash = 0.07", "backlash = 0.07\n"
+                                              "bore_radius = 20.0")
 MESHES = [  # (case, (contact, contact radius, zone, zone radius, far, body), cycle ratio)
     (ROOT / "examples" / "paper.toml", (0.3, 0.25, 1.5, 12, 4, 8), 0.4),
     (ROOT / "examples" / "paper.toml", (0.04, 0.25, 0.5, 12, 4, 8), 0.4),

@@ -18,6 +18,7 @@ from pathlib import Path
 import pytest
 
 from .conftest import PAPER
+from .test_reliability import wait_for
 from .test_study import small_study
 
 STOPPED_WITHIN = 10.0  # s: "a few seconds" on a loaded two-core machine
@@ -41,15 +42,6 @@ def stderr_of(proc):
 def finish(proc, timeout=120):
     out, _ = proc.communicate(timeout=timeout)
     return out, stderr_of(proc)
-
-
-def wait_for(pred, timeout=300):
-    end = time.time() + timeout
-    while time.time() < end:
-        if pred():
-            return True
-        time.sleep(0.05)
-    return False
 
 
 def _stat(pid):

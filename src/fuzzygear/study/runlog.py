@@ -357,14 +357,20 @@ def damage(path):
     if head and head != SQLITE_HEADER:
         return "its header is not SQLite's"
     try:
-        db = sqlite3.connect(f"{path.resolve().as_uri()}?immutable=1", uri=True)
-        try:
-            first = db.execute("PRAGMA quick_check").fetchone()[0]
-        finally:
-            db.close()
+        first = _read(path, "immutable=1", "PRAGMA quick_check")
     except sqlite3.DatabaseError as exc:
         return str(exc)
     return None if first == "ok" else first
+
+
+def _read(path, mode, sql):
+    """The first value ``sql`` reads from the database at ``path`` opened with the URI
+    parameter ``mode`` (``mode=ro``, ``immutable=1``): never a write, never a lock taken."""
+    db = sqlite3.connect(f"{Path(path).resolve().as_uri()}?{mode}", uri=True)
+    try:
+        return db.execute(sql).fetchone()[0]
+    finally:
+        db.close()
 
 
 def saved_line(path, total=None) -> str:
@@ -373,14 +379,9 @@ def saved_line(path, total=None) -> str:
     its shared memory), immutable, the count the log's main file holds, which those commits
     can only add to ("at least"); or a plain statement where even that cannot be read."""
     of = "" if total is None else f" of {total}"
-    uri = Path(path).resolve().as_uri()
     for mode, least in (("mode=ro", ""), ("immutable=1", "at least ")):
         try:
-            db = sqlite3.connect(f"{uri}?{mode}", uri=True)
-            try:
-                n = db.execute("SELECT COUNT(*) FROM runs WHERE status='ok'").fetchone()[0]
-            finally:
-                db.close()
+            n = _read(path, mode, "SELECT COUNT(*) FROM runs WHERE status='ok'")
         except (sqlite3.Error, OSError):
             continue
         wal = Path(f"{path}-wal")
