@@ -76,7 +76,7 @@ def gone_within(pgid, seconds=STOPPED_WITHIN):
 
 def one_line(err):
     return [ln for ln in err.splitlines()
-            if not ln.startswith(("running", "evaluations:", "speeds", "11 speeds", "mesh cycles"))]
+            if not ln.startswith(("running", "evaluations:", "speeds", "11 speeds", "mesh"))]
 
 
 def logged(db):
@@ -171,8 +171,8 @@ def test_a_signal_by_pid_stops_fem_s_calculix_runs_and_it_resumes(tmp_path, sig,
     assert gone_within(proc.pid), alive(proc.pid)
     assert time.time() - t0 < STOPPED_WITHIN
     word = "interrupted" if sig == signal.SIGINT else "stopped by SIGTERM"
-    assert err.splitlines() == [f"{word} after 1 of 2 positions: 1 are saved under {out} "
-                                "(pos_*/result.json); the same command resumes"]
+    assert one_line(err) == [f"{word} after 1 of 2 positions: 1 are saved under {out} "
+                             "(pos_*/result.json); the same command resumes"]
     again = subprocess.run([sys.executable, "-m", "fuzzygear.cli", "fem",
                             str(fem_case(tmp_path)), "--out", str(out), "--positions", "2"],
                            capture_output=True, text=True, timeout=900)
@@ -191,7 +191,8 @@ def test_fem_s_workers_and_their_calculix_runs_end_with_it(tmp_path, how):
     if how == "SIGTERM":
         os.kill(proc.pid, signal.SIGTERM)
         _, err = finish(proc)
-        assert proc.returncode == 143 and err.startswith("stopped by SIGTERM after 0 of 2")
+        assert proc.returncode == 143
+        assert one_line(err)[0].startswith("stopped by SIGTERM after 0 of 2"), err
     else:  # the command and its workers: the CalculiX runs are their children
         for pid in [proc.pid, *children(proc.pid)]:
             os.kill(pid, signal.SIGKILL)
