@@ -32,11 +32,12 @@ class HarrisMap:
         return float(self.torques[int(np.argmin(self.peak_to_peak_um[i]))])
 
 
-def harris_map(case, torques, reliefs, positions=None, solver="static") -> HarrisMap:
+def harris_map(case, torques, reliefs, positions=None, solver="static",
+               progress=None) -> HarrisMap:
     """Peak-to-peak and mean STE of ``case`` at every torque (N mm) for every tip relief
     (mm), by MUBOCO-PR's quasi-static solver (``solver = "static"``) or the loaded tooth
     contact analysis (``"ltca"``: one set of influence coefficients serves every relief and
-    torque)."""
+    torque); ``progress((i, j))`` after each (relief i, torque j)."""
     n = positions or case.solver.positions
     pp = np.zeros((len(reliefs), len(torques)))
     mean = np.zeros_like(pp)
@@ -55,6 +56,8 @@ def harris_map(case, torques, reliefs, positions=None, solver="static") -> Harri
             else:
                 s = static_ste(_loaded(model, t), n, case.solver.xtol, case.solver.max_iter)
             pp[i, j], mean[i, j] = np.ptp(s.ste_um), s.ste_um.mean()
+            if progress is not None:
+                progress((i, j))
     return HarrisMap(np.asarray(torques, float), np.asarray(reliefs, float), pp, mean,
                      float(case.load.torque))
 

@@ -112,6 +112,8 @@ _DOC = {
     "fem.step_factors": ("-", "the first hub rotations, as multiples of MUBOCO-PR's "
                               "estimate; more are added until two bracket the torque"),
     "fem.study_positions": ("-", "cycle ratios a study with solver.kind = \"fem\" evaluates"),
+    "fem.max_nodes": ("-", "nodes a position's mesh may have, estimated from the sizes before "
+                           "meshing (or `fuzzygear fem --max-nodes`)"),
     "ltca.patch": ("mm", "half-width of the influence coefficients' unit loads (default m / 15)"),
     "ltca.flank_size": ("mm", "element size on the loaded flank (default half the patch)"),
     "ltca.points": ("-", "load points on the flank"),

@@ -9,7 +9,7 @@ import typer
 
 from ..errors import InputError
 from ..output.atomic import output_folder
-from .common import console, fail, guard, parse_values
+from .common import console, fail, guard, parse_values, stopped
 
 
 def harris(
@@ -44,7 +44,13 @@ def _harris(config, torques, relief, out, solver):
         raise InputError("--relief", "relief amounts must be >= 0 (mm)")
     case = load_case(config)
     kind = solver or (case.solver.kind if case.solver.kind in ("static", "ltca") else "static")
-    hm = harris_map(case, t, r, solver=kind)
+    done = []
+    try:
+        hm = harris_map(case, t, r, solver=kind, progress=done.append)
+    except KeyboardInterrupt as exc:
+        raise stopped(exc, f"after {len(done)} of {t.size * r.size} torque and relief points",
+                      "none is saved (harris.csv is written when the map is whole); the same "
+                      "command computes it again") from None
     output_folder(out)
     write_harris_csv(hm, out / "harris.csv")
     figures.save(plot_harris(hm), out / "harris.png")
