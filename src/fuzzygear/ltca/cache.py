@@ -61,12 +61,10 @@ def gear_influences(requests) -> list:
     machine's cores (a new pair's two gears in the time of one), each storing its own."""
     todo = list({key(*req): req for req in requests if _cached(req) is None}.values())
     if len(todo) > 1 and (os.cpu_count() or 1) > 1 and "fork" in mp.get_all_start_methods():
-        from concurrent.futures import ProcessPoolExecutor
+        from ..processes import process_pool
 
-        from ..processes import die_with_parent
-
-        with ProcessPoolExecutor(min(len(todo), os.cpu_count()), mp.get_context("fork"),
-                                 initializer=die_with_parent) as ex:
+        # the command's pool: its workers end with it, a signal stops them at once
+        with process_pool(min(len(todo), os.cpu_count()), mp.get_context("fork")) as ex:
             list(ex.map(_store, todo))
     return [gear_influence(*req) for req in requests]
 
