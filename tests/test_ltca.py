@@ -220,3 +220,18 @@ def test_a_fuzzy_study_of_the_ltca(small, tmp_path):
     cfg_path.write_text(bad)
     with pytest.raises(InputError, match="fuzzy.parameters.model.tooth.k_phi: the loaded tooth"):
         load_study(cfg_path)
+
+
+def test_a_reversed_torque_is_carried_across_the_backlash(small):
+    """A negative torque: the back flanks carry it all, after the driven gear has crossed the
+    backlash (its normal backlash is in the STE), and the elastic part is the forward one's
+    (the tooth's two flanks mirror each other)."""
+    fwd = ltca_ste(small, 32)
+    rev = ltca_ste(replace(small, torque=-small.torque), 32)
+    assert np.all(rev.force == 0.0)
+    # their forces carry T / rb2 (a tip corner's force line, off the line of action, a little
+    # more)
+    assert rev.back_force.sum(axis=1) == pytest.approx(
+        np.full(32, small.torque / small.pair.gear.base_radius), rel=0.005)
+    elastic = -rev.ste_um - 1e3 * small.pair.normal_backlash
+    assert elastic.mean() == pytest.approx(fwd.ste_um.mean(), rel=0.01)

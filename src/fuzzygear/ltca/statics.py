@@ -129,17 +129,24 @@ def _check_linear(model, cand, force):
 
 
 def _solve(model, tabs, cand, kmin, nk):
-    """Forces on every slot (P, 2 nk) and the lags (P,) of one block of positions."""
+    """Forces on every slot (P, 2 nk) and the lags (P,) of one block of positions: with the
+    candidates within ``GAP_REACH`` of the first that can carry the torque's sense (a drive
+    flank; a back flank under a reversed torque, across the backlash)."""
     valid = cand.kind > 0
+    carries = valid & (np.sign(model.torque or 1.0) * cand.arm > 0)
+    if not carries.any(axis=1).all():
+        bad = int(np.flatnonzero(~carries.any(axis=1))[0])
+        raise RuntimeError(f"no tooth pair can carry the torque at position {bad} of the block")
+    first = np.where(carries, cand.gap, np.inf).min(axis=1)[:, None]
     reach = GAP_REACH
     while True:
-        use = valid & (cand.gap < reach)
+        use = valid & (cand.gap < first + reach)
         F, beta = _solve_subset(model, tabs, cand, kmin, nk, use)
         # a candidate left out must stay apart: else solve again with it in
-        missed = valid & ~use & (cand.gap - cand.arm * beta[:, None] < 0.5 * reach)
+        missed = valid & ~use & (cand.gap - cand.arm * beta[:, None] < 0.5 * GAP_REACH)
         if not missed.any():
             return F, beta
-        reach = float(np.max(cand.gap[missed])) + GAP_REACH
+        reach = float(np.max((cand.gap - first)[missed])) + GAP_REACH
 
 
 def _solve_subset(model, tabs, cand, kmin, nk, use):
