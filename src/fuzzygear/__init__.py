@@ -12,7 +12,11 @@ stays light):
 - ``static_ste(model, positions=64)``: the quasi-static STE over one mesh cycle
   (``SteResult``: ``ste_um``, ``summary()``, load sharing); ``static_ste_batch(models)``: the
   STE of many models of one pair (laws, joints and torques differing) at once, one row each.
-- ``solve_ste(case, kind=None)``: the case's solver (``"static"`` or ``"dynamic"``).
+- ``solve_ste(case, kind=None)``: the case's solver (``"static"``, ``"dynamic"``, ``"ltca"``
+  or ``"fem"``).
+- ``ltca_model(case)`` and ``ltca_ste(model, positions=64)``: the loaded tooth contact
+  analysis of a case (``LtcaModel``) and its STE (an ``SteResult``), the gears' influence
+  coefficients computed once and cached.
 - ``TriangularFuzzyNumber``, ``TrapezoidalFuzzyNumber``, ``GaussianFuzzyNumber``,
   ``PiecewiseLinearFuzzyNumber`` and ``transformation_method(model, numbers, ...)``: the fuzzy
   engine, for any callable.
@@ -31,6 +35,7 @@ __version__ = "0.1.0"
 
 _LAZY = {
     "load_case": "case", "build_model": "case", "solve_ste": "solve",
+    "ltca_model": "case", "ltca_ste": "ltca",
     "static_ste": "model", "static_ste_batch": "model",
     "TriangularFuzzyNumber": "fuzzy", "TrapezoidalFuzzyNumber": "fuzzy",
     "GaussianFuzzyNumber": "fuzzy", "PiecewiseLinearFuzzyNumber": "fuzzy",
