@@ -49,6 +49,12 @@ def _exit(code):
         kids = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
         sys.stderr.write(f"PEAK_KB {own} {kids}\n")
     logging.shutdown()
+    mp_util = sys.modules.get("multiprocessing.util")
+    if mp_util is not None:
+        # what multiprocessing does at exit and os._exit skips: a pool stopped by a signal
+        # still holds its queues' semaphores, and the resource tracker, finding them
+        # registered, warns about them on stderr after the command's one line
+        mp_util._run_finalizers(0)
     sys.stdout.flush()
     sys.stderr.flush()
     os._exit(code)

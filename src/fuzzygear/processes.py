@@ -143,13 +143,17 @@ def process_pool(workers, context=None, initializer=None, initargs=()):
     reader, writer = parent_watch()
     ex = ProcessPoolExecutor(workers, mp_context=context, initializer=worker_start,
                              initargs=(reader, initializer, initargs))
+    stopped = False
     try:
         yield ex
     except BaseException:
+        stopped = True
         stop_pool(ex)
         raise
     finally:
-        ex.shutdown(wait=True, cancel_futures=True)
+        # once stopped, its workers are dead: a pool thread still reading a result one of
+        # them left half-sent would be waited for for ever
+        ex.shutdown(wait=not stopped, cancel_futures=True)
         close_watch(writer)
         reader.close()
 
