@@ -71,6 +71,8 @@ CASES = {
                                                       "\n[model.tooth]"),
                                 "geometry.gear.tip_diameter"),
     "solver kind": (edit('kind = "static"', 'kind = "quasi"'), "solver.kind"),
+    # a study's FE evaluation: `fuzzygear ste` would have run CalculiX, then failed on its array
+    "FE kind for ste": (edit('kind = "static"', 'kind = "fem"'), "fuzzygear fem CONFIG"),
 }
 
 STUDY = {
@@ -196,3 +198,10 @@ def test_an_input_error_crosses_a_process_whole():
     e = pickle.loads(pickle.dumps(InputError("geometry.gear", "gmsh could not mesh it")))
     assert (e.field, e.message, str(e)) == ("geometry.gear", "gmsh could not mesh it",
                                             "geometry.gear: gmsh could not mesh it")
+
+
+def test_an_unknown_solver_from_python_is_refused_not_run_as_static():
+    from fuzzygear import InputError, load_case, solve_ste
+
+    with pytest.raises(InputError, match="kind: must be one of static, dynamic, fem, ltca"):
+        solve_ste(load_case(PAPER), "ltcaa")

@@ -105,7 +105,8 @@ def test_piped_output_does_not_wrap(tmp_path):
     row = [ln for ln in lines if ln.startswith("tooth compliance at mid-path")]
     assert len(row) == 1 and "potential energy, Sainsot 2004" in row[0]
     p = run("ste", PAPER, "--out", tmp_path)
-    assert any(ln.startswith("STE over one mesh cycle") and ln.endswith("N mm)")
+    assert any(ln.startswith("STE over one mesh cycle")
+               and ln.endswith("N mm; MUBOCO-PR, quasi-static)")
                for ln in p.stdout.splitlines())
 
 

@@ -49,6 +49,9 @@ def _ltca(case: CaseConfig, model: MubocoPR):
 
 
 SOLVERS = {"static": _static, "dynamic": _dynamic, "fem": _fem, "ltca": _ltca}
+# what an output names the solver by
+NAMES = {"static": "MUBOCO-PR, quasi-static", "dynamic": "MUBOCO-PR, dynamic",
+         "fem": "finite elements", "ltca": "loaded tooth contact analysis"}
 
 
 def solve_ste(case: CaseConfig, kind=None, progress=None):
@@ -61,7 +64,8 @@ def solve_model(case: CaseConfig, model: MubocoPR, kind=None, progress=None):
     """The STE of ``model`` by the solver of ``case`` (``kind`` overrides ``solver.kind``).
     ``progress(mesh cycles done)`` is called after each cycle by the static solver (the one
     that runs over many: ``solver.cycles``); the others do not call it."""
-    # a kind of no entry is the static solver, as it always was: the schema and ``--solver``
-    # admit none, but a script's solve_ste(case, kind) is not checked
-    solver = SOLVERS.get(kind or case.solver.kind, _static)
+    kind = kind or case.solver.kind
+    if kind not in SOLVERS:
+        raise InputError("kind", f"must be one of {', '.join(SOLVERS)}, got {kind!r}")
+    solver = SOLVERS[kind]
     return solver(case, model, progress) if solver is _static else solver(case, model)

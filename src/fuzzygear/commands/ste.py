@@ -47,11 +47,16 @@ def _ste_with(config, out, solver, drawer):
     from ..case import build_model, load_case, solver_cycles
     from ..output.files import write_dynamic_csv, write_ste_outputs
     from ..output.terminal import Column, show_table
-    from ..solve import solve_model
+    from ..solve import NAMES, solve_model
     from ..study.progress import Progress
 
     t0 = time.perf_counter()
     case = load_case(config)
+    solver = solver or case.solver.kind
+    if solver == "fem":
+        raise InputError("solver.kind", "\"fem\" is a fuzzy study's FE evaluation; the FE "
+                         "curve is `fuzzygear fem CONFIG`, or give --solver static, dynamic "
+                         "or ltca")
     model = build_model(case)
     n = solver_cycles(case)
     bar = Progress(n, what="mesh cycles", after=TELL_AFTER)
@@ -75,7 +80,8 @@ def _ste_with(config, out, solver, drawer):
     s = res.summary()
     keys = ("mean", "peak_to_peak", "min", "max")
     over = "one mesh cycle" if cycles == 1 else f"{cycles} mesh cycles"
-    show_table(console, f"STE over {over} ({len(res.cycle_ratio)} positions, torque "
-               f"{model.torque:g} N mm)", [Column(f"{k} (µm)", right=True) for k in keys],
+    title = (f"STE over {over} ({len(res.cycle_ratio)} positions, torque {model.torque:g} "
+             f"N mm; {NAMES[solver]})")
+    show_table(console, title, [Column(f"{k} (µm)", right=True) for k in keys],
                [[f"{s[k]:.4f}" for k in keys]])
     console.print("wrote " + ", ".join(str(f) for f in files))
