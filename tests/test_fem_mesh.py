@@ -78,3 +78,37 @@ def test_a_position_is_reused_only_for_the_same_inputs(paper_case):
                    {"geometry.gear.bore_radius": 25.0}):
         assert key(change) != base, change
     assert key({"model.tooth.k_phi": 9e6}) == base  # the MUBOCO-PR laws do not enter the FE
+
+
+def test_a_pair_off_the_path_is_refined_at_the_tip_corner_that_touches(paper_case):
+    # past the end of the path the driver's tip corner touches the driven flank, before its
+    # start the driven gear's touches the driver's: both on their gear's tip circle, and the
+    # driver's is where the end point has turned to with the driver; on the path, the point
+    # of the line of action
+    from fuzzygear.case import build_model
+    from fuzzygear.fem.reference import position_layout
+
+    model = build_model(paper_case)
+    p = model.mesh_pair
+    aw, pb = p.operating_pressure_angle, p.base_pitch
+    t1 = p.pinion.base_radius * np.array([np.cos(-aw), np.sin(-aw)])
+    u = np.array([np.sin(aw), np.cos(aw)])
+    centre2 = np.array([p.centre_distance, 0.0])
+    seen = set()
+    for c in (0.1, 0.5, 0.8, 0.95):
+        _, pts, _, _, ks = position_layout(model, c)
+        for k, q in zip(ks, pts, strict=True):
+            s = p.start_of_contact + (c + k) * pb
+            if s > p.end_of_contact:
+                seen.add("past")
+                assert np.hypot(*q) == pytest.approx(p.pinion.tip_radius, abs=1e-9)
+                end = t1 + p.end_of_contact * u
+                turned = np.arctan2(q[1], q[0]) - np.arctan2(end[1], end[0])
+                assert turned * p.pinion.base_radius == pytest.approx(s - p.end_of_contact)
+            elif s < p.start_of_contact:
+                seen.add("before")
+                assert np.hypot(*(q - centre2)) == pytest.approx(p.gear.tip_radius, abs=1e-9)
+            else:
+                seen.add("on")
+                assert q == pytest.approx(t1 + s * u)
+    assert seen == {"past", "before", "on"}

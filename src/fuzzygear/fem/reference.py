@@ -31,7 +31,8 @@ from .estimate import estimate_nodes
 from .mesh import MeshSizes, gear_pair_mesh, modified_sides
 from .run import hub_moment, read_contact_forces, read_reactions, run_ccx
 
-RESULT_FORMAT = 2  # result.json layout; older results are recomputed
+# result.json's layout and what the mesh refines; older results are recomputed (3: the corners)
+RESULT_FORMAT = 3
 
 
 @dataclass(frozen=True)
@@ -49,11 +50,34 @@ class FemSettings:
     max_nodes: int = 250_000
 
 
+def _corner_point(p, t1, u, s):
+    """Where pair contact at ``s`` on the line of action (mm from the driver's tangent point
+    ``t1``, along ``u``) touches: the point itself on the path; past its end, the driver's tip
+    corner, which was at the end and has turned on with the driver by (s - end) / r_b1 (its
+    arc on the base circle is the distance along the line); before its start, the driven
+    gear's, which reaches the start when the driven gear has turned (start - s) / r_b2 on.
+    Refined there: at the path's end itself, a corner contact 0.7 mm past it lay in the loaded
+    teeth's coarser mesh, and carried 15 % more than at the refined corner (``ref_t150``)."""
+    end = np.clip(s, p.start_of_contact, p.end_of_contact)
+    at = t1 + end * u
+    if s > p.end_of_contact:
+        centre, angle = np.zeros(2), (s - p.end_of_contact) / p.pinion.base_radius
+    elif s < p.start_of_contact:
+        centre = np.array([p.centre_distance, 0.0])
+        angle = (p.start_of_contact - s) / p.gear.base_radius
+    else:
+        return at
+    # both turn the same way about their centres here: the driver on, the driven gear back
+    c, sn = np.cos(angle), np.sin(angle)
+    v = at - centre
+    return centre + np.array([c * v[0] - sn * v[1], sn * v[0] + c * v[1]])
+
+
 def position_layout(model: MubocoPR, c):
     """Bodies (name, gear, tooth-0 angle, centre), contact points, contact teeth, the pitch
     point and the pairs' offsets k at cycle ratio c, with the driven gear at the rigid touching
     angle (pair k's contact point is at start + (c + k) p_b on the line of action, the offsets of
-    ``static_ste``'s pairs)."""
+    ``static_ste``'s pairs; off the path, the tip corner that touches there: ``_corner_point``)."""
     p = model.mesh_pair
     g1, g2 = p.pinion, p.gear
     th1 = p.pinion_angle_at_start + c * 2 * np.pi / g1.teeth
@@ -68,7 +92,7 @@ def position_layout(model: MubocoPR, c):
         if p.start_of_contact - 0.6 * pb <= s <= p.end_of_contact + 0.6 * pb:
             ks.append(k)
             teeth1.append(k % g1.teeth)
-            pts.append(t1 + np.clip(s, p.start_of_contact, p.end_of_contact) * u)
+            pts.append(_corner_point(p, t1, u, s))
     teeth2 = [(-k) % g2.teeth for k in teeth1]
     f1, f2 = model.mesh_flanks or (None, None)
     # teeth numbered in mesh order, as the model numbers them (``_deviation``)
