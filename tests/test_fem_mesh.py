@@ -36,9 +36,12 @@ def test_a_folded_element_is_refused_then_straightened():
     assert min_jacobians(m)["CPE8"][0] < 0
     with pytest.raises(RuntimeError, match="folded CPE8"):
         check_jacobians(m)
-    assert straighten_folded(m, keep=(np.array([0.0, 0.0]), 0.5)) == 0  # a kept element
+    far, near = [50.0, 50.0], [2.2, 0.0]  # the second is 0.2 mm from a corner
+    assert straighten_folded(m, keep=[(np.array([far, near]), 0.5)]) == 0  # a kept element
+    assert straighten_folded(m, keep=[(near, 0.5), (far, 1.0)]) == 1  # near one, not the other
+    m.nodes[4] = [1.0, 2.5]
     assert min_jacobians(m)["CPE8"][0] < 0
-    assert straighten_folded(m) == 1
+    assert straighten_folded(m, keep=[(np.array([far]), 0.5)]) == 1  # none kept near it
     assert min_jacobians(m)["CPE8"][0] == pytest.approx(1.0)
     assert straighten_folded(m) == 0  # nothing left to repair
 

@@ -112,8 +112,9 @@ def _tip_points(geo, gear, a, c, n=3):
 class MeshSizes:
     """Element sizes (mm): ``contact`` within ``contact_radius`` of each contact point, growing
     to ``mesh_zone`` within ``zone_radius`` of the pitch point, to ``far`` on the other teeth and
-    ``body`` inside the gear bodies. Nothing is refined in the far teeth's root fillets: a
-    folded element there is straightened instead (``straighten_folded``)."""
+    ``body`` inside the gear bodies. Nothing is refined off the loaded teeth: a folded element
+    there (a far tooth's root fillet, a tip coming into mesh at coarse sizes) is straightened
+    instead (``straighten_folded``)."""
 
     contact: float = 0.04
     contact_radius: float = 0.25
@@ -212,7 +213,11 @@ def gear_pair_mesh(bodies, contact_points, sizes: MeshSizes, bore_radius, zone_c
             gmsh.option.setNumber(opt, val)
         gmsh.model.mesh.generate(2)
         mesh = _collect(gmsh, surf, hubs, flank_curves)
-        straighten_folded(mesh, keep=(np.asarray(zone_centre), sizes.zone_radius))
+        # the loaded teeth: a tooth's depth around each contact, in the zone; a tooth coming
+        # into mesh is not loaded, and its tip may fold at coarse sizes (a corner refined nearby)
+        depth = max(gear.tip_radius - gear.root_radius for _, gear, *_ in bodies)
+        straighten_folded(mesh, keep=[(np.atleast_2d(contact_points), depth),
+                                      (np.asarray(zone_centre), sizes.zone_radius)])
         check_jacobians(mesh)
         return mesh
     finally:
@@ -274,21 +279,27 @@ def straighten_folded(mesh, keep=None):
 
     A coarse quadratic element on a tight concave curve (a far tooth's root fillet) folds when
     its midside node is put on the curve; on the chord it is valid, at a geometric error of
-    ``h^2 / (8 rho)`` on a boundary that carries no contact. ``keep`` = (point, radius): elements
-    with a corner within it are never changed (the loaded teeth; a folded element there is left
-    for ``check_jacobians`` to refuse). Returns the number repaired."""
+    ``h^2 / (8 rho)`` on a boundary that carries no contact. ``keep``, a list of (points,
+    radius): elements with a corner within ``radius`` of one of the (P, 2) ``points`` of each
+    are never changed (the loaded teeth; a folded element there is left for
+    ``check_jacobians`` to refuse). Returns the number repaired."""
     n = 0
     for kind, det in min_jacobians(mesh).items():
         conn = mesh.elements[kind][1]
         nc = CORNERS[kind]
         for row in conn[det <= 0]:
             corners = mesh.nodes[row[:nc] - 1]
-            if keep is not None and np.min(np.linalg.norm(corners - keep[0], axis=1)) < keep[1]:
+            if keep and all(_near(corners, *k) for k in keep):
                 continue
             for i in range(nc):
                 mesh.nodes[row[nc + i] - 1] = 0.5 * (corners[i] + corners[(i + 1) % nc])
             n += 1
     return n
+
+
+def _near(corners, points, radius):
+    points = np.atleast_2d(points)
+    return np.min(np.linalg.norm(corners[:, None] - points[None], axis=2)) < radius
 
 
 def check_jacobians(mesh):
