@@ -227,3 +227,20 @@ def format_markdown(results, notes=None) -> str:
         lines.append(row)
     return "\n".join(lines)
 
+
+def format_ltca_markdown(results, notes=None) -> str:
+    """The loaded tooth contact analysis against the FE as Markdown (docs/guide/ltca.md's): its
+    mean and peak-to-peak (um), their errors, the worst position's error over the FE's mean and
+    the largest load-share difference."""
+    notes = notes or {}
+    lines = ["| case | FE mean | FE p2p | LTCA mean | LTCA p2p | mean error | p2p error | "
+             "worst position | load share |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    for r in results:
+        name = f"`{r.name}` ({notes[r.name]})" if notes.get(r.name) else f"`{r.name}`"
+        m, p, w, sh = r.ltca_errors
+        lines.append(f"| {name} | {r.fem_mean:.3f} | {r.fem_p2p:.3f} | {r.ltca['mean']:.3f} | "
+                     f"{r.ltca['p2p']:.3f} | {100 * m:+.2f} % | {100 * p:+.2f} % | "
+                     f"{100 * w:.2f} % | {sh:.3f} |")
+    return "\n".join(lines)
+

@@ -29,8 +29,17 @@ def validate_cmd(
 
 
 def _validate(folder, parameters, markdown, ltca):
-    from ..analysis.validation import format_markdown, format_table, read_index, run_validation
+    from ..analysis.validation import (
+        format_ltca_markdown,
+        format_markdown,
+        format_table,
+        read_index,
+        run_validation,
+    )
 
     res = run_validation(folder, parameters, ltca)
     notes = {n: i["note"] for n, i in read_index(folder).items()}
-    sys.stdout.write((format_markdown(res, notes) if markdown else format_table(res)) + "\n")
+    text = format_markdown(res, notes) if markdown else format_table(res)
+    if markdown and ltca:
+        text += "\n\n" + format_ltca_markdown(res, notes)
+    sys.stdout.write(text + "\n")
