@@ -45,7 +45,8 @@ from fuzzygear.case import load_case, ltca_model
 from fuzzygear.ltca import ltca_ste
 res = ltca_ste(ltca_model(load_case({case!r})), 64)
 print(json.dumps({{"solve_s": time.perf_counter() - t, "mean": float(res.ste_um.mean()),
-                  "peak_MiB": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}}))
+                  "peak_MiB": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
+                  "child_MiB": resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024}}))
 """
 
 
@@ -53,8 +54,9 @@ def first_curve():
     with tempfile.TemporaryDirectory() as cache:
         out, wall = _fresh(FIRST.format(case=str(CASES / "z25_47_relief.toml")), cache)
     print(f"1. new pair z25_47_relief, first 64-position curve with its coefficients: "
-          f"{wall:.2f} s wall in a fresh process ({out['solve_s']:.2f} s after the start), peak "
-          f"{out['peak_MiB']:.0f} MiB")
+          f"{wall:.2f} s wall in a fresh process ({out['solve_s']:.2f} s after the start; target "
+          f"5 s), peak {out['peak_MiB']:.0f} MiB, its largest child (one gear's coefficients) "
+          f"{out['child_MiB']:.0f} MiB")
 
 
 def cached_curve(repeat):
@@ -72,7 +74,8 @@ def cached_curve(repeat):
             ltca_ste(model, 64)
             times.append(time.perf_counter() - t)
         print(f"2. {name}: a 64-position curve, coefficients cached: median "
-              f"{1e3 * np.median(times):.2f} ms (min {1e3 * min(times):.2f}, {repeat} calls)")
+              f"{1e3 * np.median(times):.2f} ms (min {1e3 * min(times):.2f}, {repeat} calls; "
+              f"target 10 ms)")
 
 
 def matrix():
@@ -85,10 +88,11 @@ def matrix():
                            env=dict(os.environ, FUZZYGEAR_CACHE=cache, FUZZYGEAR_REPORT_PEAK="1"))
         wall = time.perf_counter() - t
     peak = [line for line in p.stderr.splitlines() if line.startswith("PEAK_KB")]
-    own = int(peak[0].split()[1]) / 1024 if peak else float("nan")
-    cases = sum(1 for line in p.stdout.splitlines() if "%" in line and line[:1].isalpha()) // 2
+    own, kids = (int(v) / 1024 for v in peak[0].split()[1:]) if peak else (float("nan"),) * 2
+    cases = sum(1 for line in p.stdout.splitlines()
+                if "%" in line and line[:1].isalpha() and not line.startswith("worst")) // 2
     print(f"3. validation matrix ({cases} cases) from an empty cache, MUBOCO-PR and the LTCA: "
-          f"{wall:.1f} s wall, peak {own:.0f} MiB")
+          f"{wall:.1f} s wall (target 60 s), peak {own:.0f} MiB, its largest child {kids:.0f} MiB")
 
 
 def against_qp(repeat):

@@ -1,4 +1,5 @@
-"""Recompute the FE side of the validation matrix (about an hour on 2 cores at the default mesh):
+"""Recompute the FE side of the validation matrix (2.5 h for its 14 cases on 2 cores at the
+default mesh):
 
     python bench/validation_fem.py [CASE ...] [--jobs 2] [--work out/validation]
 

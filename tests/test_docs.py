@@ -21,3 +21,18 @@ def test_architecture_page_draws_the_layer_table():
     diagram = text.split("```text\n")[1].split("```")[0]
     for name in LAYERS:
         assert re.search(rf"(^|\s){re.escape(name)}(\s|$)", diagram, re.M), name
+
+
+def test_the_api_reference_lists_every_public_module():
+    # a module added without its entry would be missing from the site without a warning
+    text = (ROOT / "docs" / "api" / "index.md").read_text()
+    listed = set(re.findall(r"^\s+([a-z][\w.]*)$", text, re.M))
+    src = ROOT / "src" / "fuzzygear"
+    modules = set()
+    for path in src.rglob("*.py"):
+        parts = path.relative_to(src).with_suffix("").parts
+        if parts[-1] == "__init__":
+            parts = parts[:-1]
+        if parts and not any(p.startswith("_") for p in parts):
+            modules.add(".".join(parts))
+    assert modules - listed == set()

@@ -4,7 +4,7 @@ Profile (``check_profile``). A deviation delta along the flank's normal at radiu
 flank round the gear by delta / cos(alpha_r), alpha_r the pressure angle at r. Deviations on
 both flanks of a tooth may together take at most half of its circular thickness s(r):
 
-    |delta(r)| <= s(r) cos(alpha_r) / 4   at every point of the active profile.
+    abs(delta(r)) <= s(r) cos(alpha_r) / 4   at every point of the active profile.
 
 The tooth keeps at least half its section wherever it is relieved: beyond that a "relief"
 cuts the tooth away (a 5 mm tip relief on a module-3 tooth, 2.3 mm thick at its tip), and
