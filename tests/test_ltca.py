@@ -235,3 +235,23 @@ def test_a_reversed_torque_is_carried_across_the_backlash(small):
         np.full(32, small.torque / small.pair.gear.base_radius), rel=0.005)
     elastic = -rev.ste_um - 1e3 * small.pair.normal_backlash
     assert elastic.mean() == pytest.approx(fwd.ste_um.mean(), rel=0.01)
+
+
+def test_meshing_a_gear_keeps_the_command_s_signal_handlers(small):
+    """gmsh resets SIGINT (and SIGTERM) when it starts: a gear meshed for its coefficients in
+    the command's own process left Ctrl-C to kill it with no line of what it had saved."""
+    import signal
+
+    from fuzzygear.ltca.mesh import GearMeshSizes, gear_mesh
+
+    def handler(signum, frame):
+        pass
+
+    old = {s: signal.signal(s, handler) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        gear_mesh(small.pair.pinion, 12.0, GearMeshSizes(0.5, 0.5, 2.0, 4.0), reach=1.0)
+        assert signal.getsignal(signal.SIGINT) is handler
+        assert signal.getsignal(signal.SIGTERM) is handler
+    finally:
+        for s, h in old.items():
+            signal.signal(s, h)

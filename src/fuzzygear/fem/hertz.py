@@ -16,7 +16,14 @@ from pathlib import Path
 import numpy as np
 
 from .deck import Material, write_deck
-from .mesh import _collect, _distance, _threshold, check_jacobians, surface_integral
+from .mesh import (
+    _collect,
+    _distance,
+    _gmsh_initialize,
+    _threshold,
+    check_jacobians,
+    surface_integral,
+)
 from .run import read_contact_file, read_reactions, run_ccx
 
 
@@ -42,7 +49,7 @@ def hertz_line(force, radius, material: Material):
 def cylinder_on_block_mesh(radius, size_contact, size_far, zone):
     import gmsh
 
-    gmsh.initialize(["-noenv"])
+    _gmsh_initialize(gmsh)
     try:
         gmsh.option.setNumber("General.Terminal", 0)
         gmsh.model.add("hertz")

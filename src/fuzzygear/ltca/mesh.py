@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..fem.mesh import _bore, _distance, _threshold, gear_outline_curves
+from ..fem.mesh import _bore, _distance, _gmsh_initialize, _threshold, gear_outline_curves
 
 
 @dataclass(frozen=True)
@@ -35,7 +35,7 @@ def gear_mesh(gear, bore_radius, sizes: GearMeshSizes, reach, loaded=0):
     import gmsh
     from skfem import MeshTri
 
-    gmsh.initialize(["-noenv"])
+    _gmsh_initialize(gmsh)
     try:
         gmsh.option.setNumber("General.Terminal", 0)
         gmsh.model.add("gear")
