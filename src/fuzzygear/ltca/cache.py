@@ -13,12 +13,12 @@ import hashlib
 import json
 import multiprocessing as mp
 import os
-import tempfile
 from dataclasses import asdict, fields, replace
 from pathlib import Path
 
 import numpy as np
 
+from ..output.atomic import atomic_open
 from . import influence
 from .mesh import GearMeshSizes
 
@@ -102,10 +102,7 @@ def _write(path, k, inf):
     """Store ``inf`` whole or not at all; an unwritable cache only costs the next run time."""
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=".npz", dir=path.parent)
-        with os.fdopen(fd, "wb") as fh:
+        with atomic_open(path, "wb") as fh:
             np.savez(fh, key=k, **asdict(inf))
-        os.replace(tmp, path)
     except OSError:
-        if "tmp" in locals():
-            Path(tmp).unlink(missing_ok=True)
+        pass
