@@ -67,8 +67,8 @@ def _unwritten(exc):
 
 def stopped(exc, done, saved):
     """The ``Interrupted`` of a command stopped by ``exc`` (Ctrl-C, SIGTERM): one line of what
-    was ``done`` and what is ``saved``."""
-    return Interrupted(f"{stop_words(exc)} {done}: {saved}", stop_code(exc))
+    was ``done`` (or nothing, "") and what is ``saved``."""
+    return Interrupted(f"{stop_words(exc)} {done}".rstrip() + f": {saved}", stop_code(exc))
 
 
 def read_fem(fem_dir, torque=None):

@@ -8,8 +8,8 @@ from typing import Annotated
 
 import typer
 
-from ..errors import InputError, Interrupted
-from .common import console, fail, guard, read_fem
+from ..errors import InputError
+from .common import console, fail, guard, read_fem, stopped
 
 
 def study(
@@ -50,7 +50,6 @@ def study(
 def _stoppable(config, out, *args):
     """``_study``; stopped by a signal where the run itself does not say so (starting the
     pool, reading the log back), one line with what the run log holds."""
-    from ..processes import stop_code, stop_words
     from ..study.runlog import saved_line
 
     try:
@@ -58,8 +57,7 @@ def _stoppable(config, out, *args):
     except KeyboardInterrupt as stop:
         log = Path(out) / "runlog.sqlite"
         saved = saved_line(log) if log.is_file() else "nothing is saved yet"
-        raise Interrupted(f"{stop_words(stop)}: {saved}; the same command resumes",
-                          stop_code(stop)) from None
+        raise stopped(stop, "", f"{saved}; the same command resumes") from None
 
 
 def _plan(config, out, workers):
