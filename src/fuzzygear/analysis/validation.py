@@ -210,6 +210,11 @@ def _ltca_table(results) -> str:
     return "\n".join(lines)
 
 
+def _case_cell(r, notes):
+    """A Markdown table's first cell: the case's name, and its note from the index."""
+    return f"`{r.name}` ({notes[r.name]})" if notes.get(r.name) else f"`{r.name}`"
+
+
 def format_markdown(results, notes=None) -> str:
     """The table as Markdown (docs/guide/validation.md's), with each case's note from the index."""
     notes = notes or {}
@@ -218,7 +223,7 @@ def format_markdown(results, notes=None) -> str:
              + (" LTCA mean error | LTCA p2p error |" if lt else ""),
              "| --- | --- | --- | --- | --- | --- | --- |" + (" --- | --- |" if lt else "")]
     for r in results:
-        name = f"`{r.name}` ({notes[r.name]})" if notes.get(r.name) else f"`{r.name}`"
+        name = _case_cell(r, notes)
         row = (f"| {name} | {r.fem_mean:.3f} | {r.fem_p2p:.3f} | {r.model_mean:.3f} | "
                f"{r.model_p2p:.3f} | {100 * r.mean_error:+.1f} % | {100 * r.p2p_error:+.1f} % |")
         if lt:
@@ -237,7 +242,7 @@ def format_ltca_markdown(results, notes=None) -> str:
              "worst position | load share |",
              "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     for r in results:
-        name = f"`{r.name}` ({notes[r.name]})" if notes.get(r.name) else f"`{r.name}`"
+        name = _case_cell(r, notes)
         m, p, w, sh = r.ltca_errors
         lines.append(f"| {name} | {r.fem_mean:.3f} | {r.fem_p2p:.3f} | {r.ltca['mean']:.3f} | "
                      f"{r.ltca['p2p']:.3f} | {100 * m:+.2f} % | {100 * p:+.2f} % | "
