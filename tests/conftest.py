@@ -1,9 +1,18 @@
+import signal
 from pathlib import Path
 
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 PAPER = ROOT / "examples" / "paper.toml"
+
+# The tests that send Ctrl-C (SIGINT) to a command need it to take it. A test run started in
+# the background of a non-interactive shell (`./.ci/run &`) has SIGINT ignored, as POSIX
+# asks, and every command it starts inherits that, rightly ignoring Ctrl-C; gmsh's
+# initialize, which reset SIGINT to the default in this process, used to hide it. Handled
+# here, SIGINT is the default again in each command started.
+if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+    signal.signal(signal.SIGINT, signal.default_int_handler)
 
 
 @pytest.fixture(scope="session")
