@@ -121,7 +121,7 @@ def against_qp(repeat):
     P = g.shape[0]
 
     def frozen(F, where=None):
-        return D
+        return np.broadcast_to(D, F.shape)
 
     t = time.perf_counter()
     for _ in range(repeat):

@@ -140,7 +140,8 @@ def test_a_slope_across_a_cut_zone_moves_its_centre_from_the_edge(x, slope):
 def test_the_solver_s_profile_term_is_profile_term():
     """``nearfield.Profile`` (the rows with a modification taken out once, for the contact
     solve) gives ``profile_term``'s values, to round-off where computed (its linear
-    interpolation written as left + (right - left) t) and 0 outside the mask."""
+    interpolation written as left + (right - left) t) and 0 outside the mask, also for
+    half-widths stacked on a leading axis."""
     from fuzzygear.ltca.nearfield import Profile, profile_term
 
     rng = np.random.default_rng(3)
@@ -154,3 +155,7 @@ def test_the_solver_s_profile_term_is_profile_term():
     masked = Profile(dp, span)(a, where)
     assert np.allclose(masked, np.where(where, full, 0.0), rtol=1e-12, atol=1e-18)
     assert np.all(masked[~where] == 0.0) and np.all(masked[1, 2] == 0.0)
+    # half-widths asked at once on a leading axis (the solve's tangent): each as alone
+    both = Profile(dp, span)(np.stack([a, 1.5 * a]), where)
+    assert np.array_equal(both[0], masked)
+    assert np.array_equal(both[1], Profile(dp, span)(1.5 * a, where))

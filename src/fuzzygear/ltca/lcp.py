@@ -44,9 +44,10 @@ def solve(C, g, arm, torque, near, tol=1e-9):
     Parameters
     ----------
     C : (P, m, m) compliance, mm/N; g : (P, m) gaps, mm (inf: not a candidate); arm : (P, m)
-    arms, mm; torque : N mm; near : callable, (forces (P, m), mask (P, m) or None) -> secant
-    compliance (P, m) of each contact's near field, whose displacement is force times it, of
-    the masked contacts at least (the others are not read).
+    arms, mm; torque : N mm; near : callable, (forces (..., P, m), mask (P, m) or None) ->
+    secant compliance (..., P, m) of each contact's near field, whose displacement is force
+    times it, of the masked contacts at least (the others are not read); the leading axes are
+    forces at which it is asked at once.
 
     Returns
     -------
@@ -83,8 +84,10 @@ def solve(C, g, arm, torque, near, tol=1e-9):
     for step in range(1, MAX_STEPS + 1):
         # Newton on the near field: its displacement F chi(F) linearised about the forces
         at = np.where(F > 0, F, nominal)
-        chi = near(at, active)  # only the active contacts' enter K
-        tangent = chi + (near(at * (1.0 + 1e-4), active) - chi) * 1e4
+        # at the forces and a step past them in one call (its cost is numpy's per call);
+        # only the active contacts' enter K
+        chi, past = near(np.stack([at, at * (1.0 + 1e-4)]), active)
+        tangent = chi + (past - chi) * 1e4
         both = active[:, :, None] & active[:, None, :]
         K = np.zeros((P, m + 1, m + 1))
         K[:, :m, :m] = np.where(both, C + tangent[:, :, None] * eye, eye)
@@ -94,8 +97,9 @@ def solve(C, g, arm, torque, near, tol=1e-9):
         rhs = np.concatenate([rhs, np.full((P, 1), float(torque))], 1)
         x = np.linalg.solve(K, rhs[..., None])[..., 0]
         Fn, beta = np.where(active, x[:, :m], 0.0), x[:, m]
-        r = (g0 + np.einsum("pij,pj->pi", C, Fn) + near(np.where(Fn > 0, Fn, nominal), active) * Fn
-             - arm * beta[:, None])
+        # the gaps of the contacts out of the set, where Fn = 0 and so is their near field's
+        # displacement (the others' are closed by the solve)
+        r = g0 + np.einsum("pij,pj->pi", C, Fn) - arm * beta[:, None]
         leave = active & (Fn < -tol * scale)
         enter = cand & ~active & (r < -gap_tol)
         change = ~done & (leave.any(1) | enter.any(1))

@@ -105,18 +105,21 @@ class Profile:
         self.d, self.span = dp[self.on], span[self.on]
 
     def __call__(self, a, where=None):
-        out = np.zeros(self.shape)
+        """The term at half-widths ``a`` (..., *shape): leading axes are half-widths asked at
+        once; only ``where`` (a mask of ``shape``) computed, 0 elsewhere."""
+        out = np.zeros(np.broadcast_shapes(np.shape(a), self.shape))
+        a = np.broadcast_to(a, out.shape)
         sel = self.on if where is None else self.on & where
         d, span = (self.d, self.span) if where is None else (self.d[where[self.on]],
                                                              self.span[where[self.on]])
         if not d.shape[0]:
             return out
-        u = np.clip(a[sel][:, None] * CHEBYSHEV / span[:, None], -1.0, 1.0)
+        u = np.clip(a[..., sel][..., None] * CHEBYSHEV / span[:, None], -1.0, 1.0)
         at = (u + 1.0) * (0.5 * (self.k - 1))
         lo = np.minimum(at.astype(int), self.k - 2)  # at >= 0: truncation is the floor
         rows = np.arange(d.shape[0])[:, None]
         left = d[rows, lo]
-        out[sel] = (left + (d[rows, lo + 1] - left) * (at - lo)).mean(axis=-1)
+        out[..., sel] = (left + (d[rows, lo + 1] - left) * (at - lo)).mean(axis=-1)
         return out
 
 
