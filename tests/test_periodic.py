@@ -153,3 +153,19 @@ def test_a_speed_must_be_positive(ref):
 
     with pytest.raises(ValueError, match="positive"):
         steady_state(ref[0], 0.0)
+
+
+def test_a_diverging_newton_iteration_is_unconverged_not_a_crash(ref, monkeypatch):
+    """A Newton iteration whose last cycle's monodromy overflowed (a start far from any
+    periodic state) is a state not converged, without multipliers, never numpy's error."""
+    model, s = ref
+    cm = CycleMap(model, s)
+    real = cm.run
+
+    def overflowing(y0, speed, monodromy=False):
+        y, te, ft, J, failed = real(y0, speed, monodromy)
+        return (y + 1.0, te, ft, np.full_like(J, np.inf) if monodromy else J, failed)
+
+    monkeypatch.setattr(cm, "run", overflowing)
+    st = cm.steady(350.0, max_iter=2)
+    assert not st.converged and not st.stable and np.isnan(st.multipliers).all()

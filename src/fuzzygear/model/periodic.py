@@ -194,8 +194,10 @@ class CycleMap:
                 x = x - np.linalg.solve(J - np.eye(J.shape[0]), r)
             except np.linalg.LinAlgError:  # a multiplier of 1: no isolated fixed point here
                 break
-        mult = np.linalg.eigvals(J) if J is not None else np.full(1, np.nan)
-        return SteadyState(float(speed), x, te, ft, mult, converged, it,
+        # a diverging iteration's last monodromy may hold infinities: no multipliers then
+        ok = J is not None and np.isfinite(J).all()
+        mult = np.linalg.eigvals(J) if ok else np.full(1, np.nan)
+        return SteadyState(float(speed), x, te, ft, mult, converged and ok, it,
                            abs(self.model.torque) / self.rb[1], J)
 
     def slope(self, state: SteadyState):
