@@ -10,11 +10,14 @@ the same run. Prints:
 - the accuracy of each stable state at a few speeds: scipy's Radau at rtol 1e-8 integrating
   on from it for ``--cycles`` mesh cycles (default 10), its last cycle's DTE peak-to-peak,
   RMS and force factor against the shooting's, and the drift between its first and last
-  cycle (0 for the steady state).
+  cycle (0 for the steady state); with ``--pairs``, the same (and only that) on two other
+  pairs, one with stiffnesses from its geometry and one with a tip relief, each with and
+  without body compliance, at five speeds around each one's linear mesh resonance.
 
 Run with nothing else on the machine:
 
     python bench/bench_periodic.py [--cycles N] [--skip-accuracy]
+    python bench/bench_periodic.py --pairs [--cycles N] [--steps N]  # accuracy, two other pairs
 """
 
 import subprocess
@@ -68,43 +71,99 @@ def _timed(f):
     return time.perf_counter() - t0
 
 
-def accuracy(model, s, speeds, cycles):
-    from fuzzygear.model.continuation import periodic_sweep
-    from fuzzygear.model.dynamics import _hub_angles, integrate
-    from fuzzygear.model.periodic import CycleMap
+def _radau_cycle(model, s, cm, st, cycles):
+    """Radau at rtol 1e-8 from ``st`` on for ``cycles`` mesh cycles: the last cycle's TE (um)
+    and total normal contact force (N) at the shooting's times, and the TE's largest change
+    from the first cycle's (um)."""
+    from fuzzygear.model.dynamics import _hub_angles, generalised, integrate
 
-    res = periodic_sweep(model, speeds, s)
-    cm = CycleMap(model, s)
-    p = model.mesh_pair
+    p, om = model.mesh_pair, st.speed
+    rs = replace(s, speed=om, initial_speed=om, speed_ramp=(0.0, 0.0), torque_ramp=(0.0, 0.0),
+                 method="Radau", rtol=1e-8)
+    period = 2 * np.pi / p.pinion.teeth / om
+    t = np.arange(cm.steps) / cm.steps * period
+    y, first = st.y0, None
+    for _ in range(cycles):
+        sol, sys_, drv, _ = integrate(model, rs, period, p.pinion_angle_at_start, y,
+                                      c_range=(0.0, 1.0))
+        Y = sol.sol(t)
+        te = (p.pinion.base_radius * drv.theta(t) + p.gear.base_radius * _hub_angles(sys_, Y))
+        first = te if first is None else first
+        y = cm.relabel(sol.y[:, -1])
+    n, nk = sys_.n, sys_.nk
+    Q, K, C = np.zeros(n), np.zeros((n, n)), np.zeros((n, n))
+    F, kinds, dl = np.zeros(2 * nk), np.zeros(2 * nk), np.zeros(2 * nk)
+    force = np.empty(t.size)
+    for j in range(t.size):
+        Q[:] = 0.0
+        generalised(sys_, drv, np.ascontiguousarray(Y[:, j]), t[j], False, Q, K, C, F, kinds,
+                    dl)
+        force[j] = F.sum()
+    return te * 1e3, force, np.max(np.abs(te - first)) * 1e3
+
+
+def accuracy(model, s, speeds, cycles, steps=None):
+    """Each stable state of the periodic sweep at ``speeds`` against Radau integrating on from
+    it: DTE peak-to-peak, RMS and force factor; the worst difference, %."""
+    from fuzzygear.model.continuation import periodic_sweep
+    from fuzzygear.model.damping import resolved
+    from fuzzygear.model.periodic import STEPS, CycleMap
+
+    steps = steps or STEPS
+    res = periodic_sweep(model, speeds, s, steps)
+    model = resolved(model, s)
+    cm = CycleMap(model, s, steps)
     worst = 0.0
-    for i in np.flatnonzero(res.stable):
+    for i in range(res.speeds.size):
         st, om = res.states[i], res.speeds[i]
-        rs = replace(s, speed=om, initial_speed=om, speed_ramp=(0.0, 0.0),
-                     torque_ramp=(0.0, 0.0), method="Radau", rtol=1e-8)
-        period = 2 * np.pi / p.pinion.teeth / om
-        t = np.arange(cm.steps) / cm.steps * period
-        y, first, t0 = st.y0, None, time.perf_counter()
-        for _ in range(cycles):
-            sol, sys_, drv, _ = integrate(model, rs, period, p.pinion_angle_at_start, y,
-                                          c_range=(0.0, 1.0))
-            te = (p.pinion.base_radius * drv.theta(t)
-                  + p.gear.base_radius * _hub_angles(sys_, sol.sol(t))) * 1e3
-            first = te if first is None else first
-            y = cm.relabel(sol.y[:, -1])
+        if not res.stable[i]:
+            what = "unstable" if res.converged[i] else "no periodic state found"
+            print(f"  {om:6.1f} rad/s branch {res.branch[i]}: {what}")
+            continue
+        t0 = time.perf_counter()
+        te, force, drift = _radau_cycle(model, s, cm, st, cycles)
         pp, rms = np.ptp(te), np.sqrt(np.mean((te - te.mean()) ** 2))
-        e1, e2 = pp / st.dte_pp - 1, rms / st.dte_rms - 1
-        worst = max(worst, abs(e1), abs(e2))
+        ff = force.max() / st.static_force
+        errs = pp / st.dte_pp - 1, rms / st.dte_rms - 1, ff / st.force_factor - 1
+        worst = max(worst, *map(abs, errs))
         print(f"  {om:6.1f} rad/s branch {res.branch[i]}: shooting DTE {st.dte_pp:.4f} um, "
-              f"RMS {st.dte_rms:.4f}; Radau {pp:.4f} ({100 * e1:+.3f} %), {rms:.4f} "
-              f"({100 * e2:+.3f} %); drift {np.max(np.abs(te - first)):.1e} um over "
-              f"{cycles} cycles ({time.perf_counter() - t0:.0f} s)")
-    print(f"  worst DTE or RMS difference: {100 * worst:.3f} % (target 0.5 %)")
+              f"RMS {st.dte_rms:.4f}, force factor {st.force_factor:.4f}; Radau {pp:.4f} "
+              f"({100 * errs[0]:+.3f} %), {rms:.4f} ({100 * errs[1]:+.3f} %), {ff:.4f} "
+              f"({100 * errs[2]:+.3f} %); drift {drift:.1e} um over {cycles} cycles "
+              f"({time.perf_counter() - t0:.0f} s)")
+    print(f"  worst DTE, RMS or force factor difference: {100 * worst:.3f} % (target 0.5 %)")
+    return worst
+
+
+# the issue's two other pairs: stiffnesses from the geometry (the 25/47 pair, its relief taken
+# off) and a tip relief (the reference pair's twin with 6 um), each with and without the
+# bodies' torsional compliance
+PAIRS = (("z25_47_relief", {"geometry.tip_relief": 0.0}), ("ref_relief", {}))
+
+
+def pairs(cycles, steps=None):
+    from fuzzygear.case import build_model, dynamic_settings, load_case
+    from fuzzygear.model.sweep import default_speeds
+
+    for name, values in PAIRS:
+        for compliance in (True, False):
+            case = load_case(ROOT / "validation" / "cases" / f"{name}.toml").with_values(
+                {**values, "model.body.compliance": compliance})
+            model, s = build_model(case), dynamic_settings(case)
+            speeds = default_speeds(model, s, count=5)
+            print(f"{name} {values or ''} body compliance {compliance}: speeds "
+                  f"{np.round(speeds, 1).tolist()} rad/s (around its linear mesh resonance)")
+            accuracy(model, s, speeds, cycles, steps)
 
 
 def main():
     from fuzzygear.case import build_model, dynamic_settings, load_case
 
     cycles = int(sys.argv[sys.argv.index("--cycles") + 1]) if "--cycles" in sys.argv else 10
+    if "--pairs" in sys.argv:
+        pairs(cycles, int(sys.argv[sys.argv.index("--steps") + 1]) if "--steps" in sys.argv
+              else None)
+        return
     case = load_case(PAPER)
     model, s = build_model(case), dynamic_settings(case)
     steady_timing(model, s)

@@ -253,6 +253,7 @@ class CaseConfig(_Section):
             *parents, leaf = path.split(".")
             for p in parents:
                 node = node[p]
-            # an integer stays one (strict validation refuses 31.0 teeth); all else is real
-            node[leaf] = v if isinstance(v, int) and not isinstance(v, bool) else float(v)
+            # an integer stays one (strict validation refuses 31.0 teeth), a switch or a name
+            # too; all else is real
+            node[leaf] = v if isinstance(v, (int, bool, str)) else float(v)
         return validate(type(self), data)
