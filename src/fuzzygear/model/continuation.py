@@ -88,7 +88,7 @@ class _Tracer:
         A[:, :-1] = (J - np.eye(x.size)) * xs[None, :] / xs[:, None]
         A[:, -1] = (yw - y) / dw * self.ws / xs
         mult = np.linalg.eigvals(J)
-        state = SteadyState(w, x.copy(), te, ft, mult, True, 0, abs(cm.model.torque) / cm.rb[1])
+        state = SteadyState(w, x.copy(), te, ft, mult, True, 0, cm.static_force)
         return r, A, state
 
     def tangent(self, A, previous=None, sense=1.0):
@@ -208,8 +208,8 @@ def _branches(path):
     return out
 
 
-def periodic_sweep(model, speeds, settings=None, steps=STEPS, progress=None, executor=None
-                   ) -> PeriodicSweep:
+def periodic_sweep(model, speeds, settings=None, steps=STEPS, progress=None, executor=None,
+                   cycle_map=None) -> PeriodicSweep:
     """The periodic steady states at ``speeds`` (rad/s) on every branch found (module
     docstring). A run-up (each speed's Newton iteration from the state of the speed below,
     the first from the static state) and a run-down (from the top speed's state reached from
@@ -218,10 +218,10 @@ def periodic_sweep(model, speeds, settings=None, steps=STEPS, progress=None, exe
     traced by continuation, through its folds, for the unstable branch and the jump speeds;
     each requested speed the trace covers is solved on it. ``executor`` (a
     ``concurrent.futures`` executor) runs the run-down beside the run-up; ``progress(done,
-    total)`` counts the passes' speeds."""
+    total)`` counts the passes' speeds. ``cycle_map``: the map to sweep in place of
+    ``model``'s (``meshdynamics.LawCycleMap``: the mesh-law model; ``model`` then unused)."""
     speeds = np.unique(np.asarray(speeds, float))
-    model = resolved(model, settings or DynamicSettings())  # the ratios' damping
-    cm = CycleMap(model, settings, steps)
+    cm = _map(model, settings, steps, cycle_map)
     total = 2 * speeds.size
     lo, hi = float(speeds[0]), float(speeds[-1])
     up = _pass(cm, speeds, _counter(progress, 0, total))
@@ -254,7 +254,7 @@ def periodic_sweep(model, speeds, settings=None, steps=STEPS, progress=None, exe
     for path in paths:
         for idx in _branches(path):
             _solve_branch(cm, path, idx, speeds, rows)
-    res = _result(model, cm, speeds, rows, paths, folds)
+    res = _result(cm, speeds, rows, paths, folds)
     pp = [[s.dte_pp if s.converged else np.nan for s in p] for p in (up, down)]
     return replace(res, passes=np.column_stack([speeds, *pp]))
 
@@ -384,7 +384,7 @@ def _solve_branch(cm, path, idx, speeds, rows):
             _keep(cm, om, st, rows)
 
 
-def _result(model, cm, speeds, rows, paths, folds):
+def _result(cm, speeds, rows, paths, folds):
     for om in speeds:  # a speed no branch reached: flagged, never reported as a response
         if not any(r[0] == om for r in rows):
             rows.append((om, cm.steady(om, settle=20)))
@@ -406,7 +406,7 @@ def _result(model, cm, speeds, rows, paths, folds):
                          np.array([s.stable for s in st]), ok, col(lambda s: s.dte_pp),
                          col(lambda s: s.dte_rms), col(lambda s: s.force_factor),
                          col(lambda s: float(np.max(np.abs(s.multipliers)))),
-                         np.array(found), pts, model.mesh_pair.pinion.teeth, tuple(st))
+                         np.array(found), pts, cm.z1, tuple(st))
 
 
 def _label(rows):
@@ -421,18 +421,18 @@ def _label(rows):
 
 
 def integrated_pass(model, speeds, settings=None, steps=STEPS, direction="up", settle=30,
-                    max_settle=300, tol=1e-3, progress=None, start=None) -> PeriodicSweep:
+                    max_settle=300, tol=1e-3, progress=None, start=None, cycle_map=None
+                    ) -> PeriodicSweep:
     """The experiment's procedure by time integration (``_periodic_kernel``'s steps): a run-up
     (``direction`` "up") or run-down ("down"), each speed starting from the previous speed's
     final state (the first from ``start``, a state at that speed, or the static state),
     integrated at least ``settle`` mesh cycles
     and on until a cycle's TE repeats the one before to ``tol`` of its peak-to-peak, at most
     ``max_settle``. A speed that does not repeat is reported unconverged (its motion is not
-    period-1, or not yet settled), never as a response."""
+    period-1, or not yet settled), never as a response. ``cycle_map``: as ``periodic_sweep``'s."""
     speeds = np.unique(np.asarray(speeds, float))
     order = speeds if direction == "up" else speeds[::-1]
-    model = resolved(model, settings or DynamicSettings())  # the ratios' damping
-    cm = CycleMap(model, settings, steps)
+    cm = _map(model, settings, steps, cycle_map)
     rows, y, last = [], None if start is None else start.y0, order[0]
     for om in order:
         y = cm.static_start(om) if y is None else y * np.r_[np.ones(cm.n),
@@ -448,7 +448,7 @@ def integrated_pass(model, speeds, settings=None, steps=STEPS, direction="up", s
                     break
             prev = te
         state = SteadyState(float(om), y, te, ft, np.full(1, np.nan), bool(ok), k + 1,
-                            abs(model.torque) / cm.rb[1])
+                            cm.static_force)
         rows.append((float(om), state))
         last = om
         if progress:
@@ -463,7 +463,14 @@ def integrated_pass(model, speeds, settings=None, steps=STEPS, direction="up", s
     return PeriodicSweep(np.array([r[0] for r in rows]), np.where(ok, 0, -1), ok, ok,
                          col(lambda s: s.dte_pp), col(lambda s: s.dte_rms),
                          col(lambda s: s.force_factor), np.full(len(st), np.nan),
-                         np.zeros(0), np.zeros((0, 3)), model.mesh_pair.pinion.teeth, tuple(st))
+                         np.zeros(0), np.zeros((0, 3)), cm.z1, tuple(st))
+
+
+def _map(model, settings, steps, cycle_map):
+    """``cycle_map``, or the cycle map of ``model`` with the damping its ratios ask."""
+    if cycle_map is not None:
+        return cycle_map
+    return CycleMap(resolved(model, settings or DynamicSettings()), settings, steps)
 
 
 def run_up_and_down(model, speeds, settings=None, steps=STEPS):

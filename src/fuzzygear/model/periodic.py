@@ -89,6 +89,7 @@ class CycleMap:
         self.pitch = 2.0 * np.pi / p.pinion.teeth
         self.theta0 = p.pinion_angle_at_start
         self.rb = np.array([p.pinion.base_radius, p.gear.base_radius])
+        self.z1 = p.pinion.teeth
         k = self.sys.body or (0.0, 0.0)
         self.body = np.array([k[0], k[1], *body_damping], float)
         self.n = self.sys.n
@@ -121,6 +122,11 @@ class CycleMap:
         self.S = np.zeros((2 * n, 2 * n))
         rows = np.flatnonzero(self.src >= 0)
         self.S[rows, self.src[rows]] = 1.0
+
+    @property
+    def static_force(self) -> float:
+        """W = |T| / rb2, N: the force factor's reference."""
+        return abs(self.model.torque) / self.rb[1]
 
     def relabel(self, y_end):
         out = np.where(self.src >= 0, y_end[np.maximum(self.src, 0)], self.fixed)
@@ -195,8 +201,7 @@ class CycleMap:
             except np.linalg.LinAlgError:  # a multiplier of 1: no isolated fixed point here
                 break
         mult = np.linalg.eigvals(J) if J is not None else np.full(1, np.nan)
-        return SteadyState(float(speed), x, te, ft, mult, converged, it,
-                           abs(self.model.torque) / self.rb[1], J)
+        return SteadyState(float(speed), x, te, ft, mult, converged, it, self.static_force, J)
 
     def slope(self, state: SteadyState):
         """dx/d(om) along the branch through ``state`` (its speeds' derivative included):
