@@ -123,6 +123,21 @@ class MeshLaw:
                 break
         return np.where(f == 0, np.nan, 0.5 * (lo + hi))
 
+    def table(self):
+        """The law as the dynamics read it (``model.meshdynamics.MeshTable``, mm and N): each
+        flank's knots (its onset among them), their slopes and kinks, the onsets; the kernel
+        evaluates it as ``force`` and ``stiffness_at`` do."""
+        from ..model.meshdynamics import MeshTable
+
+        def mm(knots):
+            if knots is None:
+                return None
+            X, Y, D, kink = knots
+            return 1e-3 * X, Y, 1e3 * D, kink
+
+        return MeshTable.from_flanks(mm(self._knots(-1)), mm(self._knots(1)),
+                                     1e-3 * self.onset_um)
+
     def _onset(self, c):
         """The coast and drive onsets (um) at ``c``, interpolated like the table."""
         i0, i1, w = self._cell(c)
