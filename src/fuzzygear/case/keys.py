@@ -107,6 +107,8 @@ _DOC = {
                                          "(shafts)"),
     "dynamics.rtol": ("-", "integrator relative tolerance"),
     "dynamics.atol": ("rad", "integrator absolute tolerance"),
+    "dynamics.mesh": ("-", "the mesh of `sweep`: \"muboco\" (MUBOCO-PR's pseudo-rigid teeth) or "
+                           "\"ltca\" (the LTCA's mesh law F(c, delta), both flanks)"),
     "fem.contact_size": ("mm", "element size near the contact points"),
     "fem.contact_radius": ("mm", "radius around each contact point meshed at contact_size"),
     "fem.zone_size": ("mm", "element size on the loaded teeth"),

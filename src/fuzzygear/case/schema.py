@@ -151,6 +151,9 @@ class DynamicsSection(_Section):
     extra_inertia: list[float] = Field([0.0, 0.0], min_length=2, max_length=2)
     rtol: float = Field(1e-6, gt=0, lt=1)
     atol: float = Field(1e-11, gt=0)
+    # the sweep's mesh: MUBOCO-PR's pseudo-rigid teeth, or the LTCA's mesh law F(c, delta)
+    # (``analysis.meshdynamics``)
+    mesh: Literal["muboco", "ltca"] = "muboco"
 
     @field_validator("speed_ramp", "torque_ramp")
     @classmethod

@@ -42,23 +42,41 @@ def sweep(
         "--fuzzy", help="the study's [fuzzy] parameters: the run-up's and run-down's DTE, RMS "
         "and force factor as fuzzy numbers at each speed (fuzzy_sweep.csv, .nc, .png), through "
         "the study's run log (a rerun resumes)")] = False,
+    mesh: Annotated[str | None, typer.Option(
+        "--mesh", help="muboco: MUBOCO-PR's pseudo-rigid teeth; ltca: the LTCA's mesh law "
+        "F(c, delta), both flanks (periodic, run-up, run-down); default: the case's "
+        "dynamics.mesh")] = None,
 ):
     """Dynamic transmission error and mesh-force factor against pinion speed."""
     guard(check_out, out)  # before the sweep: a long one does not end on a name too long
-    guard(_options, method, settle, max_settle, steps)
+    guard(_options, method, settle, max_settle, steps, mesh)
     if fuzzy:
-        guard(_fuzzy, config, speeds, out, steps, workers, quiet)
+        guard(_fuzzy, config, speeds, out, steps, workers, quiet, mesh)
         return
     if method != "settle":
-        guard(_branches, config, speeds, out, method, steps, settle, max_settle, quiet)
+        guard(_branches, config, speeds, out, method, steps, settle, max_settle, quiet, mesh)
         return
-    guard(_sweep, config, speeds, out, settle, read, workers, quiet, rtol, max_settle)
+    guard(_sweep, config, speeds, out, settle, read, workers, quiet, rtol, max_settle, mesh)
 
 
 METHODS = ("periodic", "run-up", "run-down", "settle")
+MESHES = ("muboco", "ltca")
 
 
-def _options(method, settle, max_settle, steps):
+def _mesh_of(case, mesh, what):
+    """The sweep's mesh (``--mesh``, else the case's ``dynamics.mesh``); refused where ``what``
+    (a method the mesh law does not run) is asked with the law."""
+    chosen = mesh or case.dynamics.mesh
+    if chosen == "ltca" and what:
+        field = "--mesh" if mesh else "dynamics.mesh"
+        raise InputError(field, f"the mesh-law dynamics (ltca) run --method periodic, run-up or "
+                         f"run-down, not {what}; use --mesh muboco there")
+    return chosen
+
+
+def _options(method, settle, max_settle, steps, mesh):
+    if mesh not in (None, *MESHES):
+        raise InputError("--mesh", f"must be muboco or ltca, got {mesh!r}")
     if method not in METHODS:
         raise InputError("--method", f"must be one of {', '.join(METHODS)}, got {method!r}")
     if settle < 1:
@@ -69,7 +87,7 @@ def _options(method, settle, max_settle, steps):
         raise InputError("--steps", f"must lie in [16, 100000], got {steps}")
 
 
-def _branches(config, speeds, out, method, steps, settle, max_settle, quiet):
+def _branches(config, speeds, out, method, steps, settle, max_settle, quiet, mesh=None):
     """The sweep of steady states (``model.continuation``): sweep.csv with each state's
     branch and stability, sweep.png with the folds."""
     import numpy as np
@@ -85,6 +103,8 @@ def _branches(config, speeds, out, method, steps, settle, max_settle, quiet):
     if w is not None and (w.size == 0 or np.any(w <= 0)):
         raise InputError("--speeds", "speeds must be positive")
     case = load_case(config)
+    if _mesh_of(case, mesh, None) == "ltca":
+        return _law_branches(case, w, out, method, steps, settle, max_settle, quiet)
     model = build_model(case)
     ds = dynamic_settings(case)
     if w is None:
@@ -127,7 +147,7 @@ def _branches(config, speeds, out, method, steps, settle, max_settle, quiet):
     console.print(f"wrote {out / 'sweep.csv'} and {out / 'sweep.png'}")
 
 
-def _fuzzy(config, speeds, out, steps, workers, quiet):
+def _fuzzy(config, speeds, out, steps, workers, quiet, mesh=None):
     """The fuzzy sweep (``study.sweep``): its files and a summary line a pass."""
     import numpy as np
 
@@ -144,6 +164,7 @@ def _fuzzy(config, speeds, out, steps, workers, quiet):
     if np.any(w <= 0):
         raise InputError("--speeds", "speeds must be positive")
     cfg = load_study(config, solver_kind="dynamic")
+    _mesh_of(cfg.case, mesh, "a fuzzy sweep (--fuzzy)")
     with study_executor(workers) as (ex, where):
         res, outcome = fuzzy_sweep(cfg, w, out, ex, where, steps, quiet)
     write_fuzzy_sweep(res, out)
@@ -229,7 +250,7 @@ def _report(res, method, z1, natural):
                          "(sweep.csv: stable 0 or converged 0)\n")
 
 
-def _sweep(config, speeds, out, settle, read, workers, quiet, rtol, max_settle):
+def _sweep(config, speeds, out, settle, read, workers, quiet, rtol, max_settle, mesh=None):
     import os
 
     import numpy as np
@@ -252,6 +273,7 @@ def _sweep(config, speeds, out, settle, read, workers, quiet, rtol, max_settle):
     if rtol is not None and not 0 < rtol < 1:
         raise InputError("--rtol", f"must lie in (0, 1), got {rtol:g}")
     case = load_case(config)
+    _mesh_of(case, mesh, "settle")
     model = case_model = build_model(case)
     if w is None:
         w = default_speeds(model, dynamic_settings(case))
@@ -296,3 +318,43 @@ def _sweep(config, speeds, out, settle, read, workers, quiet, rtol, max_settle):
                          "cycles of settling: a larger --max-settle gives their steady state "
                          "(drift_pct in sweep.csv)\n")
     console.print(f"wrote {out / 'sweep.csv'} and {out / 'sweep.png'}")
+
+
+def _law_branches(case, w, out, method, steps, settle, max_settle, quiet):
+    """The sweep on the LTCA's mesh law (``analysis.meshdynamics``): the same sweep.csv and
+    sweep.png as MUBOCO-PR's."""
+    import numpy as np
+
+    from ..analysis.meshdynamics import default_speeds, describe, law_dynamics, law_sweep
+    from ..output import figures
+    from ..output.branches import figure_branches, write_branches_csv
+    from ..study.progress import Progress
+
+    dyn = law_dynamics(case, steps=steps)
+    console.print(describe(dyn))
+    cm = dyn.cycle_map
+    if w is None:
+        w = default_speeds(dyn)
+        sys.stderr.write(f"speeds {w[0]:.4g}:{w[-1]:.4g}:{w.size} rad/s (around the mesh law's "
+                         "linear mesh resonance)\n")
+    periodic = method == "periodic"
+    bar = Progress(w.size * (2 if periodic else 1), quiet=quiet, what="speeds")
+    tick = (lambda i, _: bar.advance(max(i - bar.done, 0))) if periodic else \
+        (lambda i: bar.advance(i - bar.done))
+    try:
+        res = law_sweep(dyn, w, method, tick, settle=settle, max_settle=max_settle or 300)
+    except KeyboardInterrupt as exc:
+        raise stopped(exc, f"after {bar.done} steady states", "none is saved (sweep.csv is "
+                      "written when every speed is done); the same command runs them "
+                      "again") from None
+    finally:
+        bar.close()
+    if dyn.ratio < UNDER_DAMPED:
+        sys.stderr.write(f"warning: the mesh is damped at {100 * dyn.ratio:.3g} % of critical: "
+                         "an undamped or under-damped model (model.damping.mesh_ratio)\n")
+    output_folder(out)
+    write_branches_csv(res, out / "sweep.csv")
+    figures.save(figure_branches(res, cm.natural_frequency), out / "sweep.png")
+    _report(res, method, cm.z1, cm.natural_frequency)
+    console.print(f"wrote {out / 'sweep.csv'} and {out / 'sweep.png'}")
+    return np.unique(res.speeds).size
