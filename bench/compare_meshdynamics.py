@@ -7,8 +7,8 @@ On the reference pair (``examples/paper.toml``) and on it with a 4 um tip relief
 Harris optimum (``validation/cases/ref_relief4.toml``): the periodic sweep of MUBOCO-PR
 (``continuation.periodic_sweep``, the case's k_phi and k_con) and of the mesh-law model on the
 LTCA's law (``analysis.meshdynamics``), the DTE peak-to-peak of every steady state against
-speed (log scale), stable states joined, unstable ones open circles. Prints each sweep's wall time and its
-largest stable DTE; the times are of a shared machine unless it is quiet.
+speed (log scale), stable states joined, unstable ones open circles. Prints each sweep's wall
+time and its largest stable DTE; the times are of a shared machine unless it is quiet.
 """
 
 import argparse
