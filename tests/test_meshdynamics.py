@@ -193,3 +193,20 @@ def test_the_case_key_is_read_and_checked(tmp_path, isolated_cache):  # noqa: F8
         assert r.exit_code == 2 and expect in r.output, r.output
         assert len(r.output.strip().splitlines()) == 1
 
+
+
+def test_a_dynamic_study_s_run_log_still_belongs_to_it(tmp_path):
+    """``dynamics.mesh`` at its default leaves a dynamic study's fingerprint as it was before
+    the key (dc66b0b3494abefb for examples/fuzzy_sweep.toml: the code of round 29 computed
+    it), so its run logs are reused; "ltca" is another study."""
+    from fuzzygear.case.study import load_study
+
+    from .conftest import ROOT
+
+    text = (ROOT / "examples" / "fuzzy_sweep.toml").read_text()
+    prints = []
+    for extra in ("", 'mesh = "muboco"\n', 'mesh = "ltca"\n'):
+        path = tmp_path / f"s{len(prints)}.toml"
+        path.write_text(text.replace("[dynamics]", "[dynamics]\n" + extra, 1))
+        prints.append(load_study(path, solver_kind="dynamic").fingerprint())
+    assert prints[0] == prints[1] == "dc66b0b3494abefb" != prints[2]

@@ -146,6 +146,8 @@ def _without_later_defaults(data):
                 model[part][key] = 0.0
     if data.get("solver", {}).get("cycles") == 1:
         del data["solver"]["cycles"]
+    if data.get("dynamics", {}).get("mesh") == "muboco":
+        del data["dynamics"]["mesh"]  # round 30's key at its default: the mesh before it
     if data.get("fuzzy", {}).get("rtol") == 1e-3:
         del data["fuzzy"]["rtol"]
     for fp in data.get("fuzzy", {}).get("parameters", {}).values():
