@@ -5,6 +5,7 @@ import shutil
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 from .conftest import ROOT
@@ -109,3 +110,35 @@ def test_flank_modifications_example(tmp_path):
     assert 0.8 * runout < once < 1.5 * runout
     for name in ("harris.png", "revolution_ste.png", "revolution_spectrum.png"):
         assert (tmp_path / name).stat().st_size > 10_000
+
+
+def test_ross_mesh_example(tmp_path):
+    """ROSS's Newmark response of the reference pair's geared rotors on the LTCA's stiffness:
+    at 20 rad/s the mesh mode is far above the mesh frequency, so its deflection averages the
+    quasi-static F / k(theta) over the mesh period (0.08 % measured; its undamped ringing
+    comes and goes), and the deflection grows where the stiffness drops."""
+    pytest.importorskip("ross")
+    pytest.importorskip("skfem")
+    out = run_example("ross_mesh.py", tmp_path)
+    ross, quasi = (tuple(map(float, re.search(rf"{name} held: mean (\S+) um, peak-to-peak "
+                                              r"(\S+) um", out).groups()))
+                   for name in ("mesh deflection", r"F / k\(theta\)"))
+    assert ross[0] == pytest.approx(quasi[0], rel=0.01)
+    assert ross[1] > quasi[1] > 0.2 * quasi[0]  # the dynamic part on top of 1 / k's
+    assert (tmp_path / "ross_mesh.png").stat().st_size > 10_000
+
+
+def test_opentorsion_mesh_example():
+    """openTorsion's first torsional frequency of the reference pair is the two-inertia
+    closed form at each torque, and grows with the torque (the mesh stiffens)."""
+    pytest.importorskip("opentorsion")
+    pytest.importorskip("skfem")
+    out = run_example("opentorsion_mesh.py")
+    rows = [list(map(float, line.split())) for line in out.splitlines()
+            if re.match(r"\s+\d+\.\d\s", line)]
+    assert len(rows) == 3
+    for _, k, kt, f, closed in rows:
+        assert f == pytest.approx(closed, rel=1e-9)
+        assert kt == pytest.approx(k * 1e6 * (3 * 50 * np.cos(np.radians(20)) / 2e3) ** 2,
+                                   rel=2e-5)
+    assert rows[0][3] < rows[1][3] < rows[2][3]

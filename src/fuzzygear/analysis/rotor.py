@@ -292,6 +292,19 @@ def line_of_action(rotor):
     return w
 
 
+def mesh_torques(rotor, force):
+    """The torques (N m) on the two gears' angles of a ROSS ``MultiRotor`` (ndof,) that load its
+    mesh with ``force`` (N) along the line of action, balanced (no work on the rigid turning of
+    the pair): the angles' part of ``force * line_of_action(rotor)``, rb1 F on the driving
+    gear and rb2 F on the driven one."""
+    w = line_of_action(rotor)
+    out = np.zeros(rotor.ndof)
+    for gear in (rotor.mesh.driving_gear, rotor.mesh.driven_gear):
+        j = gear.dof_global_index[f"theta_{gear.n}"]
+        out[j] = force * w[j]
+    return out
+
+
 @dataclass(frozen=True)
 class TorsionPair:
     """An openTorsion model of the pair: the driving gear (node 0, the parent) and the driven
