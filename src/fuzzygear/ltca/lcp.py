@@ -102,16 +102,16 @@ def solve(C, g, arm, torque, near, tol=1e-9):
         r = g0 + np.einsum("pij,pj->pi", C, Fn) - arm * beta[:, None]
         leave = active & (Fn < -tol * scale)
         enter = cand & ~active & (r < -gap_tol)
-        change = ~done & (leave.any(1) | enter.any(1))
-        # the sets the changing rows leave (a row that does not settle is asked afterwards
-        # whether it came back to one: the active-set method cycling)
-        left[step - 1] = np.where(change, (active * bits).sum(axis=1), -1)
-        worst_leave = np.argmin(np.where(leave, Fn, np.inf), axis=1)
-        worst_enter = np.argmin(np.where(enter, r, np.inf), axis=1)
-        out = np.flatnonzero(change & leave.any(1))
-        active[out, worst_leave[out]] = False
-        join = np.flatnonzero(change & ~leave.any(1))
-        active[join, worst_enter[join]] = True
+        leaving = leave.any(1)
+        change = ~done & (leaving | enter.any(1))
+        if change.any():
+            # the sets the changing rows leave (a row that does not settle is asked afterwards
+            # whether it came back to one: the active-set method cycling)
+            left[step - 1] = np.where(change, (active * bits).sum(axis=1), -1)
+            out = np.flatnonzero(change & leaving)
+            active[out, np.argmin(np.where(leave, Fn, np.inf), axis=1)[out]] = False
+            join = np.flatnonzero(change & ~leaving)
+            active[join, np.argmin(np.where(enter, r, np.inf), axis=1)[join]] = True
         moved = np.abs(Fn - F).max(axis=1) > tol * scale
         F = np.where(change[:, None], F, np.maximum(Fn, 0.0))
         done = ~change & ~moved  # a NaN compares false and looks settled: ``check`` finds it
