@@ -92,3 +92,19 @@ def test_dynamics_with_body_compliance_reproduces_statics(paper_case):
     stiff = replace(rigid, body=BodyCompliance(1e15, 1e15, 20.0, 20.0))
     a, b = simulate(stiff, s, 16).ste.te, simulate(rigid, s, 16).ste.te
     assert np.sqrt(np.mean((a - b) ** 2)) < 2e-4 * b.mean()
+
+
+@pytest.mark.parametrize("driver", ["pinion", "gear"])
+def test_a_gear_s_extra_inertia_stays_on_that_gear_whichever_drives(paper_case, driver):
+    """``dynamics.extra_inertia`` is (pinion, gear): the pinion's share lands on the pinion's
+    body in the dynamic system, which is the driven one (row 0) when the gear drives."""
+    from fuzzygear.case import dynamic_settings
+    from fuzzygear.model.dynamics import build_system
+
+    def driven_inertia(extra):
+        case = paper_case.with_values({"load.driver": driver, "dynamics.extra_inertia": extra})
+        return build_system(build_model(case), dynamic_settings(case), 0.0, 1.0).mass[0, 0]
+
+    base = driven_inertia([0.0, 0.0])
+    on_pinion, on_gear = driven_inertia([5.0, 0.0]) - base, driven_inertia([0.0, 5.0]) - base
+    assert (on_pinion, on_gear) == ((0.0, 5.0) if driver == "pinion" else (5.0, 0.0))

@@ -166,10 +166,12 @@ def dynamic_settings(case: CaseConfig):
     from ..model.dynamics import DynamicSettings
 
     d = case.dynamics
+    extra = tuple(d.extra_inertia)  # the case's (pinion, gear), the solver's (driver, driven)
     return DynamicSettings(
         speed=d.speed, speed_ramp=tuple(d.speed_ramp), torque_ramp=tuple(d.torque_ramp),
         settle=d.settle, cycles=d.cycles, bore_radius=_driven_bore(case),
-        extra_inertia=tuple(d.extra_inertia), density=case.material.density, rtol=d.rtol,
+        extra_inertia=extra if case.load.driver == "pinion" else extra[::-1],
+        density=case.material.density, rtol=d.rtol,
         atol=d.atol, initial_speed=d.initial_speed,
     )
 

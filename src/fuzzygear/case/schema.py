@@ -257,6 +257,6 @@ class CaseConfig(_Section):
             for p in parents:
                 node = node[p]
             # an integer stays one (strict validation refuses 31.0 teeth), a switch or a name
-            # too; all else is real
-            node[leaf] = v if isinstance(v, (int, bool, str)) else float(v)
+            # too, and a list; all else is real
+            node[leaf] = v if isinstance(v, (int, bool, str, list, tuple)) else float(v)
         return validate(type(self), data)
