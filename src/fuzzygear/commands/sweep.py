@@ -40,8 +40,9 @@ def sweep(
         "--steps", help="periodic, run-up, run-down: integration steps a mesh cycle")] = 256,
     fuzzy: Annotated[bool, typer.Option(
         "--fuzzy", help="the study's [fuzzy] parameters: the run-up's and run-down's DTE, RMS "
-        "and force factor as fuzzy numbers at each speed (fuzzy_sweep.csv, .nc, .png), through "
-        "the study's run log (a rerun resumes)")] = False,
+        "and force factor as fuzzy numbers at each speed, the jump and resonance speeds and the "
+        "peak DTE, each parameter's influence (fuzzy_sweep.csv, _scalars.csv, _influence.csv, "
+        ".nc, .png, report.html), through the study's run log (a rerun resumes)")] = False,
     mesh: Annotated[str | None, typer.Option(
         "--mesh", help="muboco: MUBOCO-PR's pseudo-rigid teeth; ltca: the LTCA's mesh law "
         "F(c, delta), both flanks (periodic, run-up, run-down); default: the case's "
@@ -151,9 +152,9 @@ def _fuzzy(config, speeds, out, steps, workers, quiet, mesh=None):
     """The fuzzy sweep (``study.sweep``): its files and a summary line a pass."""
     import numpy as np
 
+    from ..case import build_model
     from ..case.study import load_study
-    from ..output import figures
-    from ..output.branches import figure_fuzzy_sweep, write_fuzzy_sweep
+    from ..output.sweepreport import write_sweep_outputs
     from ..study.execution import study_executor
     from ..study.sweep import fuzzy_sweep
 
@@ -167,11 +168,8 @@ def _fuzzy(config, speeds, out, steps, workers, quiet, mesh=None):
     _mesh_of(cfg.case, mesh, "a fuzzy sweep (--fuzzy)")
     with study_executor(workers) as (ex, where):
         res, outcome = fuzzy_sweep(cfg, w, out, ex, where, steps, quiet)
-    write_fuzzy_sweep(res, out)
-    from ..case import build_model
-
     z1 = build_model(cfg.case).mesh_pair.pinion.teeth
-    figures.save(figure_fuzzy_sweep(res, z1), out / "fuzzy_sweep.png")
+    write_sweep_outputs(res, out, cfg, outcome, z1, Path(config).read_text())
     console.print(f"{outcome.evaluated_now} evaluations run now, {outcome.reused} reused from "
                   f"the run log; wall time {outcome.wall_s:.3g} s")
     k = int(np.nanargmax(res.lower[-1, 0, 0])) if np.isfinite(res.lower[-1, 0, 0]).any() else 0
@@ -180,13 +178,39 @@ def _fuzzy(config, speeds, out, steps, workers, quiet, mesh=None):
         note = " (incomplete: some runs failed)" if res.incomplete.any() else ""
         support = (f"support [{lo:.4g}, {up:.4g}] µm" if np.isfinite(lo) and np.isfinite(up)
                    else "support not computed (a run found no stable state there)")
+        crisp = f"crisp {crisp:.4g} µm" if np.isfinite(crisp) else "crisp not computed"
         console.print(f"DTE peak-to-peak at {res.speeds[k]:.5g} rad/s, {name}: {support}, "
-                      f"crisp {crisp:.4g} µm{note}")
-    for method, by_name in res.influence.items():
-        shares = ", ".join(f"{n} {v[0, 0, k]:.3f}" for n, v in by_name.items())
+                      f"{crisp}{note}")
+    _scalar_lines(res)
+    for method in ("hanss", "paper_unit_free"):  # the raw one's ratios carry units
+        sh = res.influence[method]
+        shares = ", ".join(f"{n} " + (f"{v[0, 0, k]:.3f}" if np.isfinite(v[0, 0, k]) else
+                                      sh.status((0, 0, k))) for n, v in sh.rho.items())
         console.print(f"influence ({method}) on the run-up's DTE at {res.speeds[k]:.5g} rad/s: "
                       f"{shares}")
-    console.print(f"wrote {out / 'fuzzy_sweep.csv'}, fuzzy_sweep.nc and fuzzy_sweep.png")
+    console.print(f"wrote {out / 'fuzzy_sweep.csv'}, fuzzy_sweep_scalars.csv, "
+                  "fuzzy_sweep_influence.csv, fuzzy_sweep.nc, fuzzy_sweep.png and report.html")
+
+
+def _scalar_lines(res):
+    """A line a scalar of the fuzzy sweep: its support, the grid speeds it stands for, its
+    crisp value; "not computed" where a run has none (never a NaN printed)."""
+    import numpy as np
+
+    from ..output.branches import SCALAR_UNITS, SCALARS
+    from ..output.sweepreport import SCALAR_LABELS, within
+
+    for i, s in enumerate(SCALARS):
+        unit = SCALAR_UNITS[s].replace("um", "µm")
+        lo, up, crisp = res.scalar_lower[0, i], res.scalar_upper[0, i], res.scalar_lower[-1, i]
+        if np.isfinite(lo) and np.isfinite(up):
+            a, b = within(res, i, lo, up)
+            text = f"support [{lo:.5g}, {up:.5g}] {unit}" + (
+                f" (within {a:.5g} to {b:.5g} rad/s)" if np.isfinite(a) else "")
+        else:
+            text = "support not computed (a run has none in the range)"
+        text += f", crisp {crisp:.5g} {unit}" if np.isfinite(crisp) else ", crisp not computed"
+        console.print(f"{SCALAR_LABELS[s]}: {text}")
 
 
 UNDER_DAMPED = 0.01  # of critical: a mesh mode damped less is named as under-damped

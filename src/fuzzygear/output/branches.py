@@ -76,15 +76,16 @@ FUZZY_COLUMNS = ["speed_rad_s", "pass", "measure", "mu", "lower", "upper"]
 MEASURES = ("dte_pp", "dte_rms", "force_factor")  # a fuzzy sweep's outputs at each speed
 PASSES = ("run-up", "run-down")
 MEASURE_UNITS = {"dte_pp": "um", "dte_rms": "um", "force_factor": "-"}
+# a fuzzy sweep's scalars, one a run (``study.sweep.sweep_scalars``), and their units
+SCALARS = ("jump_up_speed", "jump_down_speed", "resonance_speed", "peak_dte_pp")
+SCALAR_UNITS = {"jump_up_speed": "rad/s", "jump_down_speed": "rad/s",
+                "resonance_speed": "rad/s", "peak_dte_pp": "um"}
 
 
 def write_fuzzy_sweep(res, folder):
     """``fuzzy_sweep.csv`` (a row a speed, pass, measure and membership level: the interval,
-    empty where not computed) and ``fuzzy_sweep.nc`` (the same as arrays, with units, and each
-    parameter's influence at each speed: Hanss's normalised degree and the paper's unit-free
-    ratio) of a ``study.sweep.FuzzySweep``."""
-    import xarray as xr
-
+    empty where not computed) and ``fuzzy_sweep.nc`` (``sweep_dataset``) of a
+    ``study.sweep.FuzzySweep``."""
     with atomic_open(folder / "fuzzy_sweep.csv", "w", newline="") as fh:
         wr = csv.writer(fh)
         wr.writerow(FUZZY_COLUMNS)
@@ -95,22 +96,60 @@ def write_fuzzy_sweep(res, folder):
                         lo, up = res.lower[j, p, m, k], res.upper[j, p, m, k]
                         wr.writerow([f"{w:.8g}", name, measure, f"{mu:.6g}"]
                                     + [f"{v:.8g}" if np.isfinite(v) else "" for v in (lo, up)])
-    coords = {"mu": res.mu, "pass": list(PASSES), "measure": list(MEASURES),
-              "speed": ("speed", res.speeds, {"units": "rad/s"})}
-    dims = ("mu", "pass", "measure", "speed")
-    data = {"lower": (dims, res.lower), "upper": (dims, res.upper)}
-    for method, by_name in res.influence.items():  # each parameter's share, unit-free
-        names = list(by_name)
-        coords["parameter"] = names
-        data[f"influence_{method}"] = (("parameter", "pass", "measure", "speed"),
-                                       np.array([by_name[n] for n in names]))
-    ds = xr.Dataset(data, coords=coords,
-                    attrs={"units": "dte_pp, dte_rms: um; force_factor: 1",
-                           "evaluations": int(res.evaluations),
-                           "incomplete_levels": int(np.sum(res.incomplete))})
+    ds = sweep_dataset(res)
     with atomic_open(folder / "fuzzy_sweep.nc", "wb") as fh:
         fh.write(ds.to_netcdf())
     return folder / "fuzzy_sweep.csv"
+
+
+def sweep_dataset(res):
+    """The fuzzy sweep as an xarray Dataset: ``lower``, ``upper`` (mu, pass, measure, speed);
+    each scalar's ``<name>_lower``, ``<name>_upper`` (mu) with its units; each parameter's
+    influence, ``influence_<method>`` (parameter, pass, measure, speed) and
+    ``scalar_influence_<method>`` (parameter, scalar), unit-free, NaN where undefined or
+    not computed (``<...>_undefined`` says which)."""
+    import xarray as xr
+
+    coords = {"mu": res.mu, "pass": list(PASSES), "measure": list(MEASURES),
+              "speed": ("speed", res.speeds, {"units": "rad/s"}), "scalar": list(SCALARS),
+              "parameter": list(res.names)}
+    dims = ("mu", "pass", "measure", "speed")
+    data = {"lower": (dims, res.lower), "upper": (dims, res.upper)}
+    for i, s in enumerate(SCALARS):
+        for end in ("lower", "upper"):
+            data[f"{s}_{end}"] = (("mu",), getattr(res, f"scalar_{end}")[:, i],
+                                  {"units": SCALAR_UNITS[s], "long_name": _SCALAR_LONG[s]})
+    for method, sh in res.influence.items():
+        data[f"influence_{method}"] = (("parameter", *dims[1:]),
+                                       np.array([sh.rho[n] for n in res.names]),
+                                       {"units": "1", "long_name": _INFLUENCE_LONG[method]})
+        data[f"influence_{method}_undefined"] = (dims[1:], sh.undefined.astype(np.int8))
+    for method, sh in res.scalar_influence.items():
+        data[f"scalar_influence_{method}"] = (("parameter", "scalar"),
+                                              np.array([sh.rho[n] for n in res.names]),
+                                              {"units": "1",
+                                               "long_name": _INFLUENCE_LONG[method]})
+        data[f"scalar_influence_{method}_undefined"] = (("scalar",),
+                                                        sh.undefined.astype(np.int8))
+    return xr.Dataset(data, coords=coords, attrs={
+        "title": "fuzzygear fuzzy speed sweep (run-up and run-down, transformation method)",
+        "units": "dte_pp, dte_rms: um; force_factor: 1; speeds rad/s",
+        "evaluations": int(res.evaluations), "fingerprint": res.fingerprint,
+        "incomplete_levels": int(np.sum(res.incomplete)),
+        "influence_note": "NaN where <name>_undefined is 1 (no parameter moves the output) "
+                          "or where the output is not computed (a run gave it as NaN)",
+        "jump_note": "a jump speed is the midpoint of the two grid speeds between which the "
+                     "pass jumps; the resonance speed a grid speed (docs/guide/dynamics.md)"})
+
+
+_SCALAR_LONG = {"jump_up_speed": "run-up's jump: midpoint of its bracketing grid speeds",
+                "jump_down_speed": "run-down's jump: midpoint of its bracketing grid speeds",
+                "resonance_speed": "grid speed of the largest DTE peak-to-peak, either pass",
+                "peak_dte_pp": "largest DTE peak-to-peak of either pass"}
+_INFLUENCE_LONG = {"hanss": "Hanss degree of influence (normalised)",
+                   "paper": "paper Eqs 7-9 ratio (derivatives in the parameters' units)",
+                   "paper_unit_free": "paper Eqs 7-9 ratio, derivatives per interval width "
+                                      "(unit-free)"}
 
 
 def figure_fuzzy_sweep(res, z1):
