@@ -199,3 +199,59 @@ def test_a_linear_oscillator_s_sweep_is_one_stable_branch_peaking_at_its_resonan
     assert res.dte_pp == pytest.approx(2e3 * a * gain, rel=1e-3)
     peak = r[np.argmax(res.dte_pp)]
     assert abs(peak - np.sqrt(1 - 2 * ZETA**2)) <= 0.5 * (r[1] - r[0])
+
+
+@pytest.fixture(scope="module")
+def reference(paper_case):
+    """The reference pair's model, settings, map and its two stable states at 350 rad/s (the
+    run-up's 2.82 um and the run-down's 9.17 um)."""
+    from fuzzygear.case import build_model, dynamic_settings
+    from fuzzygear.model.continuation import run_up_and_down
+    from fuzzygear.model.periodic import CycleMap
+
+    model, s = build_model(paper_case), dynamic_settings(paper_case)
+    up, down = run_up_and_down(model, [340.0, 350.0], s)  # the sweep's passes, no trace
+    states = [up[-1], down[-1]]
+    assert all(st.stable for st in states) and states[1].dte_pp > 2 * states[0].dte_pp
+    return model, s, CycleMap(model, s), states
+
+
+@pytest.mark.parametrize("which", [0, 1])
+def test_fifty_more_cycles_of_the_map_stay_at_its_fixed_point(reference, which):
+    """The map run 50 times from each stable state: every cycle's start is the fixed point
+    within SHOOT_TOL carried by the map linearised there, SHOOT_TOL ||sum_{k<n} J^k|| in the
+    residual's scales (rad, rad / T; 2e-11 measured against 1e-9 to 6e-8), and every cycle's
+    DTE is the state's within that bound's TE."""
+    from fuzzygear.model.periodic import SHOOT_TOL
+
+    model, _, cm, states = reference
+    st = states[which]
+    sc = cm.scale(st.speed)
+    Js = st.jacobian * sc[None, :] / sc[:, None]
+    power, total, y = np.eye(Js.shape[0]), np.zeros_like(Js), st.y0
+    rb2 = model.mesh_pair.gear.base_radius
+    for _ in range(50):
+        total += power
+        power = Js @ power
+        bound = SHOOT_TOL * np.max(np.sum(np.abs(total), axis=1))
+        y, te, _, _, failed = cm.run(y, st.speed)
+        assert not failed
+        assert np.max(np.abs(y - st.y0) / sc) <= bound
+        assert abs(np.ptp(te[:-1]) * 1e3 - st.dte_pp) <= 2e3 * rb2 * bound
+
+
+def test_fifty_more_cycles_of_radau_stay_at_the_steady_state(reference):
+    """The upper state at 350 rad/s (contact lost each cycle) integrated on by scipy's Radau
+    at 1e-8 (``dynamics.integrate``, relabelled each cycle as the map does) for 50 mesh
+    cycles: no cycle's TE is more than 0.2 % of the DTE from the first's (0.05 % measured:
+    Radau's own orbit, 0.02 % from the steps'), the last two repeat each other to 1e-4 of it
+    (it has settled there, not drifting through) and the last's DTE is the shooting's within
+    0.2 %."""
+    from .test_periodic import _radau
+
+    model, s, cm, states = reference
+    st = states[1]
+    te = _radau(model, s, cm, st.y0, st.speed, 50)
+    assert np.max(np.abs(te - te[0])) < 2e-3 * st.dte_pp
+    assert np.max(np.abs(te[-1] - te[-2])) < 1e-4 * st.dte_pp
+    assert np.ptp(te[-1]) == pytest.approx(st.dte_pp, rel=2e-3)
