@@ -116,7 +116,7 @@ def _fuzzy(config, torques, positions, solver, workers, quiet, new, out):
     write_fuzzy_mesh(band, out)
     figures.save(plot_fuzzy_mesh(band), out / "fuzzy_mesh.png")
     console.print(f"{outcome.evaluated_now} evaluations run now, {outcome.reused} reused from "
-                  f"the run log; wall time {outcome.wall_s:.3g} s ({where})")
+                  f"the run log; wall time {outcome.wall_s:.3g} s {where}")
     note = " (incomplete: some runs failed)" if band.incomplete.any() else ""
     lo, up = band.lower, band.upper
 
