@@ -91,7 +91,7 @@ def test_sweep_command(tmp_path):
     assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "--method" in bad.stderr
 
 
-@pytest.mark.parametrize("command", ["study", "ste", "sweep", "fem", "validate"])
+@pytest.mark.parametrize("command", ["study", "ste", "sweep", "fem", "validate", "mesh"])
 def test_help_reads_right(command):
     p = run(command, "--help")
     assert p.returncode == 0, p.stderr
