@@ -125,7 +125,7 @@ class CycleMap:
 
     @property
     def static_force(self) -> float:
-        """W = |T| / rb2, N: the force factor's reference."""
+        """W = ``|T|`` / rb2, N: the force factor's reference."""
         return abs(self.model.torque) / self.rb[1]
 
     def relabel(self, y_end):
