@@ -222,3 +222,35 @@ def test_a_bad_table_s_negative_stiffness_is_refused_through_the_command(folder,
     _one_line(r, "--torques: the drive flank's law at cycle ratio 0.1875 is not monotone: its "
                  "deflection does not grow with the load")
     assert not out.exists()
+
+
+def test_the_band_by_muboco_pr(tmp_path):
+    """--solver static: the study's keys are MUBOCO-PR's (k_phi, relative to its analytic
+    value); the band's ends are its laws at the support's ends and its crisp TE the
+    quasi-static solver's own curve at the case's torque; a stiffer joint, a stiffer mesh."""
+    from fuzzygear.analysis.meshlaw import case_stiffness, mesh_law
+    from fuzzygear.case import build_model, load_case
+    from fuzzygear.model import static_ste
+
+    path = tmp_path / "static.toml"
+    path.write_text(SMALL + """
+[fuzzy]
+levels = 1
+scheme = "reduced"
+[fuzzy.parameters."model.tooth.k_phi"]
+relative = [0.8, 1.0, 1.2]
+""")
+    out = tmp_path / "out"
+    r = invoke("mesh", path, "--fuzzy", "--solver", "static", "--torques", "1e4:5e4:5",
+               "--positions", 16, "--workers", 1, "--quiet", "--out", out)
+    assert r.exit_code == 0, r.output
+    rows = list(csv.DictReader((out / "fuzzy_mesh.csv").open()))
+    case = load_case(path)
+    k_phi = build_model(case).tooth.k_phi
+    means = [case_stiffness(mesh_law(case.with_values({"model.tooth.k_phi": f * k_phi}),
+                                     TORQUES, 16, "static")).mean() for f in (0.8, 1.2)]
+    assert means[1] > means[0]
+    lo, up = (_column(rows, f"mean_stiffness_{s}_N_per_um", 0.0)[0] for s in ("lower", "upper"))
+    assert (lo, up) == pytest.approx(tuple(means), rel=1e-9)
+    s = static_ste(build_model(case), 16)
+    assert _column(rows, "te_lower_um", 1.0) == pytest.approx(s.ste_um, rel=1e-6)
