@@ -60,7 +60,7 @@ def sweeps(path, speeds, law_speeds, identified_speeds):
     from fuzzygear.analysis.meshdynamics import law_dynamics, law_sweep
     from fuzzygear.case import build_model, dynamic_settings, load_case
     from fuzzygear.model.continuation import periodic_sweep
-    from fuzzygear.model.sweep import mesh_properties
+    from fuzzygear.model.sweep import mesh_properties, tangent_stiffness
 
     case = load_case(path)
     ds = dynamic_settings(case)
@@ -71,7 +71,7 @@ def sweeps(path, speeds, law_speeds, identified_speeds):
     out = {}
     for name, model, w in (("MUBOCO-PR", build_model(case), speeds),
                            ("MUBOCO-PR identified", ident, identified_speeds)):
-        k, m, _ = mesh_properties(model, ds)
+        k, m = tangent_stiffness(model), mesh_properties(model, ds)[1]
         t = time.perf_counter()
         res = periodic_sweep(model, w, ds)
         out[name] = (res, time.perf_counter() - t,

@@ -221,3 +221,20 @@ def test_settling_until_steady(paper_case):
     assert fixed[4] > 0.05 and fixed[5] == 8
     assert auto[4] < 0.02 and 8 < auto[5] < 200 and (auto[5] - 8) % sw.SEGMENT == 0
     assert np.isnan(sw._one_speed(400.0, model, s0, 1, 1, 32, start)[4])
+
+
+def test_the_tangent_stiffness_is_the_mean_te_s_slope_with_a_relief():
+    """``tangent_stiffness`` predicts the change of each position's TE over a load step four
+    times its own difference's (within 2 %), on a pair whose 4 um tip relief makes the secant
+    W / TE 25 % softer than the mesh's slope."""
+    from fuzzygear.case import load_case
+    from fuzzygear.model.sweep import tangent_stiffness
+
+    from .conftest import PAPER
+
+    model = build_model(load_case(PAPER.parent.parent / "validation/cases/ref_relief4.toml"))
+    k = tangent_stiffness(model, 32)
+    w = model.torque / model.mesh_pair.gear.base_radius
+    lo, hi = (static_ste(replace(model, torque=model.torque * f), 32).te for f in (0.8, 1.2))
+    assert np.mean(0.4 * w / (hi - lo)) == pytest.approx(k, rel=0.02)
+    assert np.mean(w / static_ste(model, 32).te) < 0.8 * k

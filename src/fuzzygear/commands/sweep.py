@@ -95,7 +95,7 @@ def _branches(config, speeds, out, method, steps, settle, max_settle, quiet, mes
 
     from ..case import build_model, dynamic_settings, load_case
     from ..model import continuation
-    from ..model.sweep import default_speeds, mesh_properties
+    from ..model.sweep import default_speeds, mesh_properties, tangent_stiffness
     from ..output import figures
     from ..output.branches import figure_branches, write_branches_csv
     from ..study.progress import Progress
@@ -139,7 +139,9 @@ def _branches(config, speeds, out, method, steps, settle, max_settle, quiet, mes
                       "again") from None
     finally:
         bar.close()
-    k_mesh, m_eq, _ = mesh_properties(model, ds)
+    # the linear resonance from the tangent stiffness (a relief's unloaded TE is no
+    # deflection), the default speeds' grid from the secant as before
+    k_mesh, m_eq = tangent_stiffness(model), mesh_properties(model, ds)[1]
     report_damping(model, ds, float(np.median(w)), steps)
     output_folder(out)
     write_branches_csv(res, out / "sweep.csv")

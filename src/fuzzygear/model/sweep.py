@@ -88,6 +88,22 @@ def mesh_properties(model: MubocoPR, settings: DynamicSettings, positions=64):
     return k_mesh, sys_.mass[0, 0] / p.gear.base_radius**2, st
 
 
+TANGENT_STEP = 0.05  # of the load: the central difference of the tangent mesh stiffness
+
+
+def tangent_stiffness(model: MubocoPR, positions=64) -> float:
+    """The mean tangent mesh stiffness, N/mm: dW/dTE at each position (W = T / rb2, the force
+    along the line of action; a central difference of 5 % of the load) averaged over the
+    cycle, what a small vibration about the loaded state feels: the linear mesh resonance's.
+    ``mesh_properties``'s secant W / TE counts a flank modification's unloaded separation as
+    deflection (on ``ref_relief4`` it puts that resonance at 262 rad/s, this at 302, where the
+    sweep peaks at 325)."""
+    w = model.torque / model.mesh_pair.gear.base_radius
+    lo, hi = (static_ste(replace(model, torque=model.torque * (1 + f)), positions).te
+              for f in (-TANGENT_STEP, TANGENT_STEP))
+    return float(np.mean(2 * TANGENT_STEP * w / (hi - lo)))
+
+
 # LSODA (with the kernel's Jacobian) at 1e-5 against Radau at 1e-3, the sweep's integrator
 # before, whose steps were mostly scipy's Python around the model: 50:400:8 one speed after the
 # other took 28.3 s against 56.5 s, every DTE, RMS and force factor within 0.023 % of Radau's,
