@@ -169,3 +169,26 @@ def test_a_diverging_newton_iteration_is_unconverged_not_a_crash(ref, monkeypatc
     monkeypatch.setattr(cm, "run", overflowing)
     st = cm.steady(350.0, max_iter=2)
     assert not st.converged and not st.stable and np.isnan(st.multipliers).all()
+
+
+def test_passes_find_the_states_past_a_jump_and_the_run_down_its_start():
+    """On the coarse 64 steps a cycle, a joint 4 % stiffer than the fuzzy sweep example's: the
+    run-up's jump at 382.5 rad/s needs more than 30 cycles of settling, and the run-down's
+    start from the static state at 410 rad/s converges nowhere. Every speed of both passes
+    has its state (the run-down starting from the run-up's at the top, as the experiment
+    does), each within 1 % of the same pass at 256 steps."""
+    from fuzzygear.case import load_case
+    from fuzzygear.model.continuation import run_up_and_down
+
+    from .conftest import PAPER
+
+    case = load_case(PAPER.parent / "fuzzy_sweep.toml").with_values(
+        {"model.tooth.k_phi": 1.2e7, "model.tooth.c_phi": 20.0})
+    model, s = build_model(case), dynamic_settings(case)
+    speeds = np.linspace(355.0, 410.0, 5)
+    coarse = run_up_and_down(model, speeds, s, 64)
+    fine = run_up_and_down(model, speeds, s, 256)
+    for a, b in zip(coarse, fine, strict=True):
+        assert all(st.converged for st in (*a, *b))
+        assert [st.dte_pp for st in a] == pytest.approx([st.dte_pp for st in b], rel=0.01)
+    assert coarse[1][-1].dte_pp == pytest.approx(coarse[0][-1].dte_pp, rel=1e-6)

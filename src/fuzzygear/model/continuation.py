@@ -233,9 +233,9 @@ def periodic_sweep(model, speeds, settings=None, steps=STEPS, progress=None, exe
         folds += f
     first = _jumped(cm, top, [f for f in folds if f > hi])
     if executor is not None and first is None:
-        down = executor.submit(_pass, cm, speeds[::-1]).result()
+        down = executor.submit(_pass, cm, speeds[::-1], None, None, top).result()
     else:
-        down = _pass(cm, speeds[::-1], _counter(progress, speeds.size, total), first)
+        down = _pass(cm, speeds[::-1], _counter(progress, speeds.size, total), first, top)
     if progress:
         progress(total, total)
     down = down[::-1]
@@ -295,14 +295,15 @@ PASS_STEP = 0.05  # relative: the largest speed step of a run-up or run-down pas
 SETTLE = 30  # mesh cycles a pass integrates where its branch ends (a jump)
 
 
-def _pass(cm, speeds, progress=None, first=None):
+def _pass(cm, speeds, progress=None, first=None, fallback=None):
     """The states at ``speeds`` in their order, as a run-up or run-down reaches them: from
     each state the next, through intermediate speeds at most ``PASS_STEP`` apart (not
     reported), by Newton's method from the branch's tangent; where the branch ends (a fold:
     Newton fails or lands off the tangent), the motion is integrated ``SETTLE`` cycles at
     the new speed from the last state, as the experiment's jumps, and Newton started there.
     The first state from ``first`` (a state at another speed) or, as one after a failure,
-    from the static state."""
+    from the static state; where neither converges at the first speed, from ``fallback`` (the
+    run-up's state there, where the run-down starts as the experiment does)."""
     out, last = [], first
     for om in speeds:
         if last is not None:
@@ -315,6 +316,8 @@ def _pass(cm, speeds, progress=None, first=None):
             st = cm.steady(om)
             if not st.converged:
                 st = cm.steady(om, settle=20)
+        if not st.converged and not out and fallback is not None and fallback.converged:
+            st = cm.steady(om, fallback.y0, y0_speed=fallback.speed)
         out.append(st)
         last = st if st.converged else None
         if progress:
@@ -335,8 +338,13 @@ def _advance(cm, last, w, depth=2):
             return _advance(cm, mid, w, depth - 1)
     y = last.y0.copy()
     y[cm.n:] *= w / last.speed
-    st = cm.steady(w, y, settle=SETTLE)
-    return st if st.converged else None
+    # a jump's transient dies over tens of cycles: settled three times as long again if need be
+    for cycles in (SETTLE, 3 * SETTLE):
+        y = cm.settle(y, w, cycles)
+        st = cm.steady(w, y)
+        if st.converged:
+            return st
+    return None
 
 
 def _on_branch(cm, last, w):
@@ -488,4 +496,4 @@ def run_up_and_down(model, speeds, settings=None, steps=STEPS):
         _, folds = trace(cm, float(speeds[0]), float(speeds[-1]), up[-1], reach=ABOVE,
                          max_points=TRACE_POINTS // 2)
     first = _jumped(cm, up[-1], [f for f in folds if f > speeds[-1]])
-    return up, _pass(cm, speeds[::-1], None, first)[::-1]
+    return up, _pass(cm, speeds[::-1], None, first, up[-1])[::-1]
