@@ -291,3 +291,16 @@ def test_an_output_folder_the_file_system_cannot_name_is_refused_first(tmp_path,
 def test_a_config_path_the_file_system_cannot_name_is_one_line(tmp_path):
     refused(invoke("ste", tmp_path / f"{LONG}.toml", "--out", tmp_path / "o"),
             "too long for the file system")
+
+
+@pytest.mark.parametrize("method", ["periodic", "run-up", "settle"])
+@pytest.mark.parametrize("speeds", ["400:300:5", "300,200", "100:100:3", "300,300"])
+def test_sweep_speeds_given_downwards_or_twice_are_refused(tmp_path, speeds, method):
+    """A sweep's speeds ascend, each once: a range given downwards (which would read as a
+    run-down) or a speed given twice is one line naming --speeds, before any work."""
+    cfg = tmp_path / "c.toml"
+    cfg.write_text(TEXT)
+    r = invoke("sweep", str(cfg), "--speeds", speeds, "--method", method, "--out",
+               tmp_path / "o")
+    refused(r, "--speeds: ")
+    assert "ascending, each once" in r.stderr and not (tmp_path / "o").exists()

@@ -100,9 +100,7 @@ def _branches(config, speeds, out, method, steps, settle, max_settle, quiet, mes
     from ..output.branches import figure_branches, write_branches_csv
     from ..study.progress import Progress
 
-    w = None if speeds is None else parse_values(speeds, "--speeds", "rad/s")
-    if w is not None and (w.size == 0 or np.any(w <= 0)):
-        raise InputError("--speeds", "speeds must be positive")
+    w = None if speeds is None else _speeds(speeds)
     case = load_case(config)
     if _mesh_of(case, mesh, None) == "ltca":
         return _law_branches(case, w, out, method, steps, settle, max_settle, quiet)
@@ -163,9 +161,7 @@ def _fuzzy(config, speeds, out, steps, workers, quiet, mesh=None):
     if speeds is None:
         raise InputError("--speeds", "a fuzzy sweep needs its speeds (rad/s): 'a:b:n' or "
                          "'w1,w2,...'")
-    w = parse_values(speeds, "--speeds", "rad/s")
-    if np.any(w <= 0):
-        raise InputError("--speeds", "speeds must be positive")
+    w = _speeds(speeds)
     cfg = load_study(config, solver_kind="dynamic")
     _mesh_of(cfg.case, mesh, "a fuzzy sweep (--fuzzy)")
     with study_executor(workers) as (ex, where):
@@ -289,9 +285,7 @@ def _sweep(config, speeds, out, settle, read, workers, quiet, rtol, max_settle, 
     from ..study.execution import study_executor
     from ..study.progress import Progress
 
-    w = None if speeds is None else parse_values(speeds)
-    if w is not None and (w.size == 0 or np.any(w <= 0)):
-        raise InputError("--speeds", "speeds must be positive")
+    w = None if speeds is None else _speeds(speeds)
     if settle < 1 or read < 1:
         raise InputError("--settle", "settle and read must be at least 1 cycle")
     if max_settle is not None and max_settle < settle:
@@ -384,3 +378,17 @@ def _law_branches(case, w, out, method, steps, settle, max_settle, quiet):
     _report(res, method, cm.z1, cm.natural_frequency)
     console.print(f"wrote {out / 'sweep.csv'} and {out / 'sweep.png'}")
     return np.unique(res.speeds).size
+
+
+def _speeds(text):
+    """The pinion speeds of ``--speeds`` (rad/s): positive, each once, ascending (a sweep runs
+    its own run-up and run-down; a range given downwards would read as one of them)."""
+    import numpy as np
+
+    w = parse_values(text, "--speeds", "rad/s")
+    if w.size == 0 or np.any(w <= 0):
+        raise InputError("--speeds", "speeds must be positive")
+    if np.any(np.diff(w) <= 0):
+        raise InputError("--speeds", f"{text!r}: give the speeds ascending, each once (the "
+                         "sweep runs up and down itself; --method run-down for a run-down)")
+    return w
