@@ -79,7 +79,9 @@ def test_volume_is_the_outline_area_times_the_face_width(model, meshes):
     spur, helical = (sum(float(np.sum(x)) for x in vols[k].values()) for k in (0.0, HELIX))
     # the far teeth's few chords cross their concave fillets (+0.2 % at 3 mm, +0.09 % at 1.5)
     assert spur == pytest.approx(area * b, rel=3e-3)
-    assert helical == pytest.approx(spur, rel=1e-4)  # Cavalieri: each section is a turned copy
+    # Cavalieri: each section is a turned copy; the helical pair's 2D mesh is refined along
+    # every section's contact points, so its chords cross the fillets elsewhere (1.4e-4)
+    assert helical == pytest.approx(spur, rel=5e-4)
 
 
 def test_end_sections_turn_by_b_tan_beta_over_r(model, meshes):
