@@ -16,7 +16,8 @@ class Material:
     nu: float = 0.3
 
 
-def _lines(values, per=8):
+def id_lines(values, per=8):
+    """``values`` as a deck's data lines, ``per`` to a line (CalculiX reads at most 16)."""
     values = list(values)
     return "\n".join(", ".join(str(v) for v in values[i:i + per])
                      for i in range(0, len(values), per))
@@ -42,7 +43,7 @@ def write_deck(path, mesh, material: Material, thickness, steps, pairs, penalty=
                         for e, r in zip(ids[rows], conn[rows], strict=True)]
         out += [f"*ELSET, ELSET={name}", ", ".join(parts)]
     for name, ids in mesh.node_sets.items():
-        out += [f"*NSET, NSET={name}", _lines(ids, 16)]
+        out += [f"*NSET, NSET={name}", id_lines(ids, 16)]
     for name, edges in mesh.edge_sets.items():
         out.append(f"*SURFACE, NAME={name}, TYPE=ELEMENT")
         out += [f"{e}, S{f}" for e, f in edges]

@@ -16,7 +16,7 @@ import numpy as np
 
 from ..model import MubocoPR, static_ste
 from . import bracket
-from .deck import Material, _lines
+from .deck import Material, id_lines
 from .run import hub_moment, read_reactions, run_ccx
 
 
@@ -42,7 +42,7 @@ def write_deck3d(path, mesh, material: Material, steps, pairs, penalty=1e8,
                     out.append(", ".join(vals[16:]))
         out += [f"*ELSET, ELSET={name}", ", ".join(parts)]
     for name in (f"{held}_HUB", f"{turned}_HUB"):
-        out += [f"*NSET, NSET={name}", _lines(mesh.node_sets[name], 16)]
+        out += [f"*NSET, NSET={name}", id_lines(mesh.node_sets[name], 16)]
     for k1, k2 in pairs:
         for name in (f"{held}_T{k1}", f"{turned}_T{k2}"):
             out.append(f"*SURFACE, NAME={name}, TYPE=ELEMENT")
