@@ -23,6 +23,27 @@ def id_lines(values, per=8):
                      for i in range(0, len(values), per))
 
 
+def contact_lines(pairs, held, turned, penalty, boundary):
+    """The linear pressure-overclosure interaction (``penalty`` MPa/mm), the ``boundary``
+    lines of the hubs and a surface-to-surface pair per (held tooth, turned tooth) of
+    ``pairs``, the held tooth's surface the slave."""
+    out = ["*SURFACE INTERACTION, NAME=SI", "*SURFACE BEHAVIOR, PRESSURE-OVERCLOSURE=LINEAR",
+           f"{penalty:g}, 0.01, 1e-4", "*BOUNDARY", *boundary]
+    for k1, k2 in pairs:
+        out += ["*CONTACT PAIR, INTERACTION=SI, TYPE=SURFACE TO SURFACE",
+                f"{held}_T{k1}, {turned}_T{k2}"]
+    return out
+
+
+def step_lines(hub, disp, held, outputs=()):
+    """A static step prescribing the x, y displacements ``disp`` (n, 2) mm of the ``hub``
+    nodes, printing the held hub's reactions and ``outputs`` (the step's end not written)."""
+    out = ["*STEP, INC=200", "*STATIC", "1., 1., 1e-6, 1.", "*BOUNDARY"]
+    for n, (dx, dy) in zip(hub, disp, strict=True):
+        out += [f"{n}, 1, 1, {dx:.12e}", f"{n}, 2, 2, {dy:.12e}"]
+    return out + [f"*NODE PRINT, NSET={held}_HUB", "RF", *outputs]
+
+
 def write_deck(path, mesh, material: Material, thickness, steps, pairs, penalty=1e8,
                held="PINION", turned="GEAR"):
     """Write a deck: ``held``'s hub fixed, one static step per entry of ``steps`` (the
@@ -50,17 +71,10 @@ def write_deck(path, mesh, material: Material, thickness, steps, pairs, penalty=
     out += ["*MATERIAL, NAME=STEEL", "*ELASTIC", f"{material.E}, {material.nu}"]
     for name in mesh.element_sets:
         out += [f"*SOLID SECTION, ELSET={name}, MATERIAL=STEEL", f"{thickness}"]
-    out += ["*SURFACE INTERACTION, NAME=SI", "*SURFACE BEHAVIOR, PRESSURE-OVERCLOSURE=LINEAR",
-            f"{penalty:g}, 0.01, 1e-4", "*BOUNDARY", f"{held}_HUB, 1, 2, 0."]
-    for k1, k2 in pairs:
-        out += ["*CONTACT PAIR, INTERACTION=SI, TYPE=SURFACE TO SURFACE",
-                f"{held}_T{k1}, {turned}_T{k2}"]
+    out += contact_lines(pairs, held, turned, penalty, [f"{held}_HUB, 1, 2, 0."])
     hub = mesh.node_sets[f"{turned}_HUB"]
     for disp in steps:
-        out += ["*STEP, INC=200", "*STATIC", "1., 1., 1e-6, 1.", "*BOUNDARY"]
-        for n, (dx, dy) in zip(hub, disp, strict=True):
-            out += [f"{n}, 1, 1, {dx:.12e}", f"{n}, 2, 2, {dy:.12e}"]
-        out += [f"*NODE PRINT, NSET={held}_HUB", "RF", "*CONTACT FILE", "CSTR"]
+        out += step_lines(hub, disp, held, ["*CONTACT FILE", "CSTR"])
         for k1, k2 in pairs:
             out += [f"*CONTACT PRINT, SLAVE={held}_T{k1}, MASTER={turned}_T{k2}", "CF"]
         out.append("*END STEP")

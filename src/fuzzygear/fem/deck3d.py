@@ -16,7 +16,7 @@ import numpy as np
 
 from ..model import MubocoPR, static_ste
 from . import bracket
-from .deck import Material, id_lines
+from .deck import Material, contact_lines, id_lines, step_lines
 from .run import hub_moment, read_reactions, run_ccx
 
 
@@ -50,18 +50,11 @@ def write_deck3d(path, mesh, material: Material, steps, pairs, penalty=1e8,
     out += ["*MATERIAL, NAME=STEEL", "*ELASTIC", f"{material.E}, {material.nu}"]
     for name in mesh.element_sets:
         out += [f"*SOLID SECTION, ELSET={name}, MATERIAL=STEEL"]
-    out += ["*SURFACE INTERACTION, NAME=SI", "*SURFACE BEHAVIOR, PRESSURE-OVERCLOSURE=LINEAR",
-            f"{penalty:g}, 0.01, 1e-4", "*BOUNDARY", f"{held}_HUB, 1, 3, 0.",
-            f"{turned}_HUB, 3, 3, 0."]
-    for k1, k2 in pairs:
-        out += ["*CONTACT PAIR, INTERACTION=SI, TYPE=SURFACE TO SURFACE",
-                f"{held}_T{k1}, {turned}_T{k2}"]
+    out += contact_lines(pairs, held, turned, penalty,
+                         [f"{held}_HUB, 1, 3, 0.", f"{turned}_HUB, 3, 3, 0."])
     hub = mesh.node_sets[f"{turned}_HUB"]
     for disp in steps:
-        out += ["*STEP, INC=200", "*STATIC", "1., 1., 1e-6, 1.", "*BOUNDARY"]
-        for n, (dx, dy) in zip(hub, disp, strict=True):
-            out += [f"{n}, 1, 1, {dx:.12e}", f"{n}, 2, 2, {dy:.12e}"]
-        out += [f"*NODE PRINT, NSET={held}_HUB", "RF", "*END STEP"]
+        out += [*step_lines(hub, disp, held), "*END STEP"]
     Path(path).write_text("\n".join(out) + "\n")
     return path
 
