@@ -27,6 +27,10 @@ from .periodic import SHOOT_TOL, STEPS, CycleMap, SteadyState
 
 ANGLE_SCALE = 1e-5  # rad: the scaled variables' unit of the angles (a TE of about 1 um)
 FOLD_TOL = 2e-3  # relative: a fold's speed is bisected to this
+ABOVE = 0.15  # of the range (at least 10 % of the top speed): how far above it a fold is sought
+TRACE_POINTS = 80  # points a trace takes at most
+PASS_STEP = 0.05  # relative: the largest speed step of a run-up or run-down pass
+SETTLE = 30  # mesh cycles a pass integrates where its branch ends (a jump)
 
 
 @dataclass(frozen=True)
@@ -231,7 +235,7 @@ def periodic_sweep(model, speeds, settings=None, steps=STEPS, progress=None, exe
         path, f = trace(cm, lo, hi, top, reach=ABOVE, max_points=TRACE_POINTS // 2)
         paths.append(path)
         folds += f
-    first = _jumped(cm, top, [f for f in folds if f > hi])
+    first = _beyond(cm, top, lo, hi) if top.converged else None
     if executor is not None and first is None:
         down = executor.submit(_pass, cm, speeds[::-1], None, None, top).result()
     else:
@@ -259,21 +263,6 @@ def periodic_sweep(model, speeds, settings=None, steps=STEPS, progress=None, exe
     return replace(res, passes=np.column_stack([speeds, *pp]))
 
 
-ABOVE = 0.15  # of the range (at least 10 % of the top speed): how far above it a fold is sought
-
-
-def _jumped(cm, top, above):
-    """The state a run-up jumps to just past the lowest fold ``above`` the range (the motion
-    integrated there from the top state), from which the run-down starts; None without one."""
-    if not above:
-        return None
-    w = 1.01 * min(above)
-    y = top.y0.copy()
-    y[cm.n:] *= w / top.speed
-    st = cm.steady(w, y, settle=4 * SETTLE)
-    return st if st.converged else None
-
-
 def _covered(paths, speeds):
     """Whether the traced paths pass every one of ``speeds`` twice or more (a fold's both
     sides)."""
@@ -282,17 +271,8 @@ def _covered(paths, speeds):
                               for om in speeds)
 
 
-TRACE_POINTS = 80  # points a trace takes at most
-
-
 def _counter(progress, offset, total):
     return None if progress is None else (lambda i: progress(offset + i, total))
-
-
-PASS_STEP = 0.05  # relative: the largest speed step of a run-up or run-down pass
-
-
-SETTLE = 30  # mesh cycles a pass integrates where its branch ends (a jump)
 
 
 def _pass(cm, speeds, progress=None, first=None, fallback=None):
@@ -326,24 +306,49 @@ def _pass(cm, speeds, progress=None, first=None, fallback=None):
 
 
 def _advance(cm, last, w, depth=2):
-    """The state at speed ``w`` on ``last``'s branch (the step halved up to ``depth`` times
-    where Newton from the tangent fails), or where the motion goes from it when the branch
-    ends before ``w``; None if neither converges."""
+    """The state at ``w`` on ``last``'s branch (``_follow``), or where the motion goes when the
+    branch ends before ``w`` (``_settled``); None if neither converges."""
+    st, end = _follow(cm, last, w, depth)
+    return st if st is not None else _settled(cm, end, w)
+
+
+def _follow(cm, last, w, depth=2):
+    """(the state at ``w`` on ``last``'s branch or None where it ends before, the last state
+    on it reached), the step halved up to ``depth`` times."""
     st = _on_branch(cm, last, w)
     if st is not None:
-        return st
+        return st, st
     if depth > 0:
         mid = _on_branch(cm, last, 0.5 * (last.speed + w))
         if mid is not None:
-            return _advance(cm, mid, w, depth - 1)
+            return _follow(cm, mid, w, depth - 1)
+    return None, last
+
+
+def _settled(cm, last, w):
+    """Where the motion from ``last`` goes at ``w``: settled ``SETTLE`` cycles (a jump's
+    transient dies over tens), three times as long again if need be, then Newton; or None."""
     y = last.y0.copy()
     y[cm.n:] *= w / last.speed
-    # a jump's transient dies over tens of cycles: settled three times as long again if need be
     for cycles in (SETTLE, 3 * SETTLE):
         y = cm.settle(y, w, cycles)
         st = cm.steady(w, y)
         if st.converged:
             return st
+    return None
+
+
+def _beyond(cm, top, lo, hi):
+    """The state the run-up jumps to where its branch ends above the range (followed in the
+    pass's steps as far as ``ABOVE`` of the range, at least 10 % of the top speed): the
+    run-down's start; None where the branch runs on."""
+    reach = hi + max(ABOVE * (hi - lo), 0.10 * hi)
+    last = top
+    for w in (*_between(top.speed, reach), reach):
+        st, end = _follow(cm, last, w)
+        if st is None:
+            return _settled(cm, end, w)
+        last = st
     return None
 
 
@@ -482,18 +487,13 @@ def _map(model, settings, steps, cycle_map):
 
 
 def run_up_and_down(model, speeds, settings=None, steps=STEPS):
-    """The run-up's and the run-down's steady states at ``speeds`` (rad/s, ascending): two
-    lists of ``SteadyState`` (``converged`` False where none was found), as ``periodic_sweep``
-    finds them (the run-down from the state the run-up jumps to at a fold within 10 % above
-    the range, else from the top speed's static state), without the unstable branch: what a
-    fuzzy sweep evaluates for each parameter set."""
+    """The run-up's and the run-down's steady states at ``speeds`` (rad/s, ascending), as
+    ``periodic_sweep`` finds them (``converged`` False where none was found; the run-down
+    from the state the run-up jumps to just above the range, ``_beyond``, else from the top
+    speed's static state), without the unstable branch: a fuzzy sweep's run."""
     speeds = np.unique(np.asarray(speeds, float))
     model = resolved(model, settings or DynamicSettings())  # the ratios' damping
     cm = CycleMap(model, settings, steps)
     up = _pass(cm, speeds)
-    folds = []
-    if up[-1].converged:
-        _, folds = trace(cm, float(speeds[0]), float(speeds[-1]), up[-1], reach=ABOVE,
-                         max_points=TRACE_POINTS // 2)
-    first = _jumped(cm, up[-1], [f for f in folds if f > speeds[-1]])
+    first = _beyond(cm, up[-1], speeds[0], speeds[-1]) if up[-1].converged else None
     return up, _pass(cm, speeds[::-1], None, first, up[-1])[::-1]
