@@ -6,7 +6,7 @@ the same run. Prints:
 - ``fuzzygear sweep examples/paper.toml --speeds 50:400:8`` end to end through the CLI with
   ``--method periodic`` (every branch) and ``--method settle`` (each speed from the static
   state: the sweep before), and 64 speeds from 300 to 400 rad/s with both branches and the
-  unstable one;
+  unstable one; one fuzzy sweep's run (its run-up and run-down at 16 speeds);
 - the accuracy of each stable state at a few speeds: scipy's Radau at rtol 1e-8 integrating
   on from it for ``--cycles`` mesh cycles (default 10), its last cycle's DTE peak-to-peak,
   RMS and force factor against the shooting's, and the drift between its first and last
@@ -63,6 +63,16 @@ def steady_timing(model, s):
           f"DTE {st.dte_pp:.4f} um, largest multiplier {np.max(np.abs(st.multipliers)):.4f}")
     print(f"one mesh cycle of {cm.steps} steps: {1e3 * c1:.2f} ms, with the monodromy "
           f"{1e3 * c2:.2f} ms")
+
+
+def fuzzy_run(model, s):
+    """One run of a fuzzy sweep (``run_up_and_down``) at 16 speeds from 300 to 400 rad/s."""
+    from fuzzygear.model.continuation import run_up_and_down
+
+    w = np.linspace(300.0, 400.0, 16)
+    t = [_timed(lambda: run_up_and_down(model, w, s)) for _ in range(3)]
+    print(f"one fuzzy sweep's run (run-up and run-down, 16 speeds 300:400): {min(t):.2f} s "
+          f"(median {np.median(t):.2f} s of 3)")
 
 
 def _timed(f):
@@ -172,6 +182,7 @@ def main():
         folds = [ln for ln in out.splitlines() if ln.startswith("folds")]
         print(f"sweep {' '.join(args)} --method periodic: {wall:.2f} s ({wall / target:.2f} x "
               f"the {target:g} s target), {rows} steady states; {folds[0] if folds else ''}")
+    fuzzy_run(model, s)
     wall, rows, _ = cli("--speeds", "50:400:8", "--method", "settle")
     print(f"sweep --speeds 50:400:8 --method settle (the sweep before): {wall:.2f} s, "
           f"{rows} speeds")
