@@ -23,6 +23,26 @@ def id_lines(values, per=8):
                      for i in range(0, len(values), per))
 
 
+def element_lines(mesh):
+    """The elements of each of ``mesh``'s element sets, one ``*ELEMENT`` block a type, and
+    the set of those blocks; a row of more than 16 entries (a C3D20R's 21) goes on over a
+    second line, as CalculiX reads at most 16 a line."""
+    out = []
+    for name, members in mesh.element_sets.items():
+        parts = []
+        for kind, (ids, conn) in mesh.elements.items():
+            rows = np.isin(ids, members)
+            if rows.any():
+                parts.append(f"{name}_{kind}")
+                out.append(f"*ELEMENT, TYPE={kind}, ELSET={parts[-1]}")
+                for e, r in zip(ids[rows], conn[rows], strict=True):
+                    vals = [str(e), *map(str, r)]
+                    out += ([", ".join(vals)] if len(vals) <= 16 else
+                            [", ".join(vals[:16]) + ",", ", ".join(vals[16:])])
+        out += [f"*ELSET, ELSET={name}", ", ".join(parts)]
+    return out
+
+
 def contact_lines(pairs, held, turned, penalty, boundary):
     """The linear pressure-overclosure interaction (``penalty`` MPa/mm), the ``boundary``
     lines of the hubs and a surface-to-surface pair per (held tooth, turned tooth) of
@@ -53,16 +73,7 @@ def write_deck(path, mesh, material: Material, thickness, steps, pairs, penalty=
     nodal contact pressures written (.frd) at every step."""
     out = ["*HEADING", "fuzzygear finite-element reference, plane strain", "*NODE"]
     out += [f"{i + 1}, {x:.10f}, {y:.10f}" for i, (x, y) in enumerate(mesh.nodes)]
-    for name, members in mesh.element_sets.items():
-        parts = []
-        for kind, (ids, conn) in mesh.elements.items():
-            rows = np.isin(ids, members)
-            if rows.any():
-                parts.append(f"{name}_{kind}")
-                out.append(f"*ELEMENT, TYPE={kind}, ELSET={parts[-1]}")
-                out += [f"{e}, " + ", ".join(map(str, r))
-                        for e, r in zip(ids[rows], conn[rows], strict=True)]
-        out += [f"*ELSET, ELSET={name}", ", ".join(parts)]
+    out += element_lines(mesh)
     for name, ids in mesh.node_sets.items():
         out += [f"*NSET, NSET={name}", id_lines(ids, 16)]
     for name, edges in mesh.edge_sets.items():

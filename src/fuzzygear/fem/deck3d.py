@@ -16,7 +16,7 @@ import numpy as np
 
 from ..model import MubocoPR, static_ste
 from . import bracket
-from .deck import Material, contact_lines, id_lines, step_lines
+from .deck import Material, contact_lines, element_lines, id_lines, step_lines
 from .run import hub_moment, read_reactions, run_ccx
 
 
@@ -28,19 +28,7 @@ def write_deck3d(path, mesh, material: Material, steps, pairs, penalty=1e8,
     printed (.dat) at every step."""
     out = ["*HEADING", "fuzzygear 3D finite-element reference", "*NODE"]
     out += [f"{i + 1}, {x:.10f}, {y:.10f}, {z:.10f}" for i, (x, y, z) in enumerate(mesh.nodes)]
-    for name, members in mesh.element_sets.items():
-        parts = []
-        for kind, (ids, conn) in mesh.elements.items():
-            rows = np.isin(ids, members)
-            if rows.any():
-                parts.append(f"{name}_{kind}")
-                out.append(f"*ELEMENT, TYPE={kind}, ELSET={parts[-1]}")
-                for e, r in zip(ids[rows], conn[rows], strict=True):
-                    # 16 entries a line at most: a C3D20R's row continues on a second line
-                    vals = [str(e), *map(str, r)]
-                    out.append(", ".join(vals[:16]) + ",")
-                    out.append(", ".join(vals[16:]))
-        out += [f"*ELSET, ELSET={name}", ", ".join(parts)]
+    out += element_lines(mesh)
     for name in (f"{held}_HUB", f"{turned}_HUB"):
         out += [f"*NSET, NSET={name}", id_lines(mesh.node_sets[name], 16)]
     for k1, k2 in pairs:

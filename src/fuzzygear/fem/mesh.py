@@ -27,8 +27,21 @@ GMSH_TYPES = {16: "CPE8", 9: "CPE6"}  # gmsh element type -> CalculiX plane-stra
 CORNERS = {"CPE8": 4, "CPE6": 3}
 
 
+class MeshCounts:
+    """The node and element counts of a mesh with ``nodes`` (N, d) and ``elements`` by type,
+    ``{type: (ids, connectivity)}`` (the 2D ``Mesh`` and ``mesh3d.Mesh3D``)."""
+
+    @property
+    def n_nodes(self):
+        return int(self.nodes.shape[0])
+
+    @property
+    def n_elements(self):
+        return sum(int(ids.size) for ids, _ in self.elements.values())
+
+
 @dataclass
-class Mesh:
+class Mesh(MeshCounts):
     """Nodes (N, 2) mm with ids 1..N; elements by CalculiX type, ``{"CPE8": (ids, (E, 8) node
     ids), "CPE6": (ids, (E, 6) node ids)}`` (counter-clockwise, corners then midsides); named
     node sets, element sets and edge sets (element id, local edge: 1 from corner 1 to 2, ...)."""
@@ -38,14 +51,6 @@ class Mesh:
     node_sets: dict = field(default_factory=dict)
     element_sets: dict = field(default_factory=dict)
     edge_sets: dict = field(default_factory=dict)
-
-    @property
-    def n_nodes(self):
-        return int(self.nodes.shape[0])
-
-    @property
-    def n_elements(self):
-        return sum(int(ids.size) for ids, _ in self.elements.values())
 
 
 def modified_sides(gear: Gear, flank, tooth_number, n_flank=40):

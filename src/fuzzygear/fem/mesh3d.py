@@ -18,7 +18,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from ..model import MubocoPR
-from .mesh import MeshSizes, gear_pair_mesh
+from .mesh import MeshCounts, MeshSizes, gear_pair_mesh
 from .reference import position_layout
 
 KINDS_3D = {"CPE8": "C3D20R", "CPE6": "C3D15"}
@@ -26,7 +26,7 @@ CORNERS_2D = {"CPE8": 4, "CPE6": 3}
 
 
 @dataclass
-class Mesh3D:
+class Mesh3D(MeshCounts):
     """Nodes (N, 3) mm with ids 1..N; elements by CalculiX type {"C3D20R": (ids, (E, 20)),
     "C3D15": (ids, (E, 15))}; named node sets, element sets and face sets (element id, face)."""
 
@@ -35,14 +35,6 @@ class Mesh3D:
     node_sets: dict = field(default_factory=dict)
     element_sets: dict = field(default_factory=dict)
     face_sets: dict = field(default_factory=dict)
-
-    @property
-    def n_nodes(self):
-        return int(self.nodes.shape[0])
-
-    @property
-    def n_elements(self):
-        return sum(int(ids.size) for ids, _ in self.elements.values())
 
 
 def twist_rate(gear, helix_angle, sign=1.0):
