@@ -3,7 +3,7 @@ speed (sweep.csv, sweep.png).
 """
 
 import sys
-from contextlib import nullcontext
+from contextlib import contextmanager, nullcontext
 from pathlib import Path
 from typing import Annotated
 
@@ -113,7 +113,7 @@ def _branches(config, speeds, out, method, steps, settle, max_settle, quiet, mes
     bar = Progress(w.size * (2 if method == "periodic" else 1), quiet=quiet,
                    what="speeds of the run-up and run-down" if method == "periodic" else
                    "speeds")
-    try:
+    with _interruptible(bar, lambda: f"after {bar.done} steady states"):
         if method == "periodic":
             import multiprocessing as mp
             import os
@@ -131,12 +131,6 @@ def _branches(config, speeds, out, method, steps, settle, max_settle, quiet, mes
             res = continuation.integrated_pass(
                 model, w, ds, steps, direction=method.split("-")[1], settle=settle,
                 max_settle=max_settle or 300, progress=lambda i: bar.advance(i - bar.done))
-    except KeyboardInterrupt as exc:
-        raise stopped(exc, f"after {bar.done} steady states", "none is saved (sweep.csv is "
-                      "written when every speed is done); the same command runs them "
-                      "again") from None
-    finally:
-        bar.close()
     # the linear resonance from the tangent stiffness (a relief's unloaded TE is no
     # deflection), the default speeds' grid from the secant as before
     k_mesh, m_eq = tangent_stiffness(model), mesh_properties(model, ds)[1]
@@ -304,16 +298,10 @@ def _sweep(config, speeds, out, settle, read, workers, quiet, rtol, max_settle, 
     with study_executor(n, preload="fuzzygear.model.sweep") as (ex, where):
         sys.stderr.write(f"{w.size} speeds {where}\n")
         bar = Progress(w.size, quiet=quiet, what="speeds")
-        try:
+        with _interruptible(bar, lambda: f"after {bar.done} of {w.size} speeds"):
             res = speed_sweep(model, w, dynamic_settings(case), settle, read,
                               progress=lambda i, _: bar.advance(i - bar.done), executor=ex,
                               rtol=rtol, max_settle=max_settle)
-        except KeyboardInterrupt as exc:
-            raise stopped(exc, f"after {bar.done} of {w.size} speeds", "none is saved "
-                          "(sweep.csv is written when every speed is done); the same command "
-                          "runs them again") from None
-        finally:
-            bar.close()
     report_damping(case_model, dynamic_settings(case), float(np.median(w)))
     output_folder(out)
     write_sweep_csv(res, out / "sweep.csv")
@@ -361,14 +349,8 @@ def _law_branches(case, w, out, method, steps, settle, max_settle, quiet):
     bar = Progress(w.size * (2 if periodic else 1), quiet=quiet, what="speeds")
     tick = (lambda i, _: bar.advance(max(i - bar.done, 0))) if periodic else \
         (lambda i: bar.advance(i - bar.done))
-    try:
+    with _interruptible(bar, lambda: f"after {bar.done} steady states"):
         res = law_sweep(dyn, w, method, tick, settle=settle, max_settle=max_settle or 300)
-    except KeyboardInterrupt as exc:
-        raise stopped(exc, f"after {bar.done} steady states", "none is saved (sweep.csv is "
-                      "written when every speed is done); the same command runs them "
-                      "again") from None
-    finally:
-        bar.close()
     if dyn.ratio < UNDER_DAMPED:
         sys.stderr.write(f"warning: the mesh is damped at {100 * dyn.ratio:.3g} % of critical: "
                          "an undamped or under-damped model (model.damping.mesh_ratio)\n")
@@ -392,3 +374,16 @@ def _speeds(text):
         raise InputError("--speeds", f"{text!r}: give the speeds ascending, each once (the "
                          "sweep runs up and down itself; --method run-down for a run-down)")
     return w
+
+
+@contextmanager
+def _interruptible(bar, after):
+    """The progress ``bar`` closed at the end, and a Ctrl-C or signal during the work one line
+    saying how far it got (``after()``, read then) and that nothing is saved."""
+    try:
+        yield
+    except KeyboardInterrupt as exc:
+        raise stopped(exc, after(), "none is saved (sweep.csv is written when every speed is "
+                      "done); the same command runs them again") from None
+    finally:
+        bar.close()
