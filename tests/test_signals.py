@@ -231,3 +231,50 @@ def test_sigterm_stops_a_harris_map_in_one_line(tmp_path):
     assert err.startswith("stopped by SIGTERM after ") and err.count("\n") == 1, err
     assert "of 400 torque and relief points: none is saved" in err
     assert not out.exists() or not list(out.iterdir())
+
+
+@pytest.mark.parametrize("signal_exc,code,words", [("Terminated", 143, "stopped by SIGTERM"),
+                                                  ("KeyboardInterrupt", 130, "interrupted")])
+def test_a_signal_inside_a_compiled_call_is_a_stop_not_a_traceback(capsys, signal_exc, code,
+                                                                   words):
+    """SIGTERM (or Ctrl-C) whose handler ran inside a numba call reaches Python as numba's
+    SystemError with the interrupt as its cause (a periodic sweep printed that traceback):
+    the command stops in one line with the signal's code, the sweep saying how far it got;
+    any other SystemError is raised as it was."""
+    import typer
+
+    from fuzzygear.commands.common import guard
+    from fuzzygear.commands.sweep import _interruptible
+    from fuzzygear.processes import Terminated
+
+    def compiled_call():
+        try:
+            raise Terminated() if signal_exc == "Terminated" else KeyboardInterrupt()
+        except KeyboardInterrupt as exc:
+            raise SystemError("CPUDispatcher(cycle) returned a result with an exception "
+                              "set") from exc
+
+    class Bar:
+        done, closed = 3, False
+
+        def close(self):
+            self.closed = True
+
+    bar = Bar()
+
+    def sweep():
+        with _interruptible(bar, lambda: f"after {bar.done} steady states"):
+            compiled_call()
+
+    with pytest.raises(typer.Exit) as stop:
+        guard(sweep)
+    assert stop.value.exit_code == code and bar.closed
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == [f"{words} after 3 steady states: none is saved (sweep.csv is written when "
+                   "every speed is done); the same command runs them again"]
+
+    def other():
+        raise SystemError("a compiled call failed")
+
+    with pytest.raises(SystemError, match="a compiled call failed"):
+        guard(other)

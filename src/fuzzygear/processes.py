@@ -27,6 +27,18 @@ class Terminated(KeyboardInterrupt):
     """SIGTERM, raised where the command's process is when it comes (``take_sigterm``)."""
 
 
+def interruption(exc):
+    """The ``KeyboardInterrupt`` (Ctrl-C, or ``Terminated``: SIGTERM) that ``exc`` stands for:
+    itself, or the one a compiled (numba) call wrapped in a ``SystemError`` ("returned a
+    result with an exception set") when the signal's handler ran in one of its callbacks;
+    None for any other error."""
+    while exc is not None:
+        if isinstance(exc, KeyboardInterrupt):
+            return exc
+        exc = exc.__cause__ or exc.__context__
+    return None
+
+
 def stop_code(exc) -> int:
     """The exit code of a command stopped by ``exc``: 143 for SIGTERM, 130 for Ctrl-C."""
     return 128 + (signal.SIGTERM if isinstance(exc, Terminated) else signal.SIGINT)

@@ -14,7 +14,7 @@ import typer
 from ..errors import ConvergenceError, InputError, Interrupted, StorageError
 from ..output.atomic import storage_error, storage_kind
 from ..output.terminal import console as _console
-from ..processes import stop_code, stop_words
+from ..processes import interruption, stop_code, stop_words
 
 console = _console()
 
@@ -42,9 +42,12 @@ def guard(fn, *args, **kw):
     except Interrupted as exc:
         sys.stderr.write(f"{exc}\n")
         raise typer.Exit(exc.code) from None
-    except KeyboardInterrupt as exc:  # every output is renamed into place whole
-        sys.stderr.write(f"{stop_words(exc)}: no output is half-written\n")
-        raise typer.Exit(stop_code(exc)) from None
+    except (KeyboardInterrupt, SystemError) as exc:  # every output is renamed into place whole
+        stop = interruption(exc)
+        if stop is None:
+            raise
+        sys.stderr.write(f"{stop_words(stop)}: no output is half-written\n")
+        raise typer.Exit(stop_code(stop)) from None
     except (OSError, sqlite3.Error) as exc:
         if getattr(exc, "errno", None) == errno.ENAMETOOLONG:  # a name given, not the disk
             fail(InputError(_cut(exc.filename or "a file name"), "too long for the file "

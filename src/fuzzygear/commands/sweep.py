@@ -11,6 +11,7 @@ import typer
 
 from ..errors import InputError
 from ..output.atomic import output_folder
+from ..processes import interruption
 from .common import check_out, console, guard, parse_values, stopped
 
 
@@ -382,8 +383,11 @@ def _interruptible(bar, after):
     saying how far it got (``after()``, read then) and that nothing is saved."""
     try:
         yield
-    except KeyboardInterrupt as exc:
-        raise stopped(exc, after(), "none is saved (sweep.csv is written when every speed is "
-                      "done); the same command runs them again") from None
+    except (KeyboardInterrupt, SystemError) as exc:  # SystemError: one in a compiled call
+        stop = interruption(exc)
+        if stop is None:
+            raise
+        raise stopped(stop, after(), "none is saved (sweep.csv is written when every speed "
+                      "is done); the same command runs them again") from None
     finally:
         bar.close()
