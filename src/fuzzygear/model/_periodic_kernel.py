@@ -102,7 +102,7 @@ def _lu_solve(LU, piv, B, X):
 
 @njit(cache=True)
 def cycle(y0, om, th1_0, period, steps, M, geo, law, kmin, nk, mods, body, torque, rb,
-          monodromy, Phi, te, ftot, tol, max_iter):
+          monodromy, Phi, te, ftot, tol, max_iter, accept):
     """Integrate y = [q, v] from y0 over ``period`` (s) in ``steps`` steps; returns
     (y at the end, 0 or the first step whose Newton iteration did not converge + 1). ``te``
     (steps + 1) receives the transmission error rb[0] theta1 + rb[1] theta2 (theta2 the
@@ -125,9 +125,11 @@ def cycle(y0, om, th1_0, period, steps, M, geo, law, kmin, nk, mods, body, torqu
                 Phi[i, j] = 1.0 if i == j else 0.0
     S, piv = np.empty((n, n)), np.zeros(n, np.int64)
     rhs, sol = np.empty((n, 1)), np.empty((n, 1))
-    dv1 = np.empty((n, 2 * n))
+    dv1, B = np.empty((n, 2 * n)), np.empty((n, 2 * n))
+    A1, A2 = np.empty((n, n)), np.empty((n, n))
     Minv = np.linalg.inv(M)
     a0, a1 = Minv @ Q0, np.zeros(n)
+    a0 = np.ascontiguousarray(a0)
     q1, v1 = np.empty(n), np.empty(n)
     failed = 0
     hh = 0.5 * h
@@ -157,22 +159,49 @@ def cycle(y0, om, th1_0, period, steps, M, geo, law, kmin, nk, mods, body, torqu
                 break
             for i in range(n):
                 v1[i] += sol[i, 0]
+            if big <= accept:
+                # Newton converges quadratically: after an update this small the state is
+                # converged far below ``tol``, and its forces follow to first order from the
+                # tangent just built (K = -dQ/dq, C = -dQ/dv) at the cost of no evaluation
+                for i in range(n):
+                    d = 0.0
+                    for j in range(n):
+                        d += K1[i, j] * hh * sol[j, 0] + C1[i, j] * sol[j, 0]
+                    Q1[i] -= d
+                ok = True
+                break
         if not ok and failed == 0:
             failed = k + 1
         for i in range(n):
             q1[i] = q0[i] + hh * (v0[i] + v1[i])
         if monodromy:
-            # B = M dv0 - h/2 (K0 dq0 + C0 dv0) - h/2 K1 (dq0 + h/2 dv0), S's factors reused
-            dq, dv = np.ascontiguousarray(Phi[:n]), np.ascontiguousarray(Phi[n:])
-            B = M @ dv - hh * (K0 @ dq + C0 @ dv + K1 @ (dq + hh * dv))
+            # B = M dv0 - h/2 (K0 dq0 + C0 dv0) - h/2 K1 (dq0 + h/2 dv0)
+            #   = (M - h/2 C0 - h^2/4 K1) dv0 - h/2 (K0 + K1) dq0, S's factors reused
+            for i in range(n):
+                for j in range(n):
+                    A1[i, j] = M[i, j] - hh * C0[i, j] - hh * hh * K1[i, j]
+                    A2[i, j] = hh * (K0[i, j] + K1[i, j])
+            for i in range(n):
+                for c in range(2 * n):
+                    B[i, c] = 0.0
+                for j in range(n):
+                    a1j, a2j = A1[i, j], A2[i, j]
+                    if a1j != 0.0 or a2j != 0.0:  # a tooth couples to few others
+                        for c in range(2 * n):
+                            B[i, c] += a1j * Phi[n + j, c] - a2j * Phi[j, c]
             _lu_solve(S, piv, B, dv1)
             for i in range(n):
                 for c in range(2 * n):
                     Phi[i, c] += hh * (Phi[n + i, c] + dv1[i, c])
                     Phi[n + i, c] = dv1[i, c]
         te[k + 1] = rb[0] * (th1_0 + om * t1) + rb[1] * q1[hub]
-        a1[:] = a0
-        a0 = Minv @ Q1
+        for i in range(n):
+            a1[i] = a0[i]
+        for i in range(n):
+            d = 0.0
+            for j in range(n):
+                d += Minv[i, j] * Q1[j]
+            a0[i] = d
         q0[:], v0[:] = q1, v1
         Q0[:], K0[:, :], C0[:, :] = Q1, K1, C1
     out = np.empty(2 * n)

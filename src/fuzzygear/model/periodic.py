@@ -21,6 +21,7 @@ theory); the trapezoidal rule (Newmark's average acceleration) is ``_periodic_ke
 """
 
 from dataclasses import dataclass, replace
+from functools import cached_property
 
 import numpy as np
 
@@ -31,6 +32,7 @@ from .system import MubocoPR
 STEPS = 256  # trapezoidal steps a mesh cycle: 0.06 % from 2048 on the reference pair
 NEWTON_TOL = 1e-13  # rad: a step's Newton iteration ends when its angle update is below
 STEP_ITER = 12  # Newton iterations a step, at most
+ACCEPT = 1e-10  # rad: an angle update this small ends a step's Newton iteration once applied
 SHOOT_TOL = 1e-9  # rad (and rad / T for speeds): the fixed point's residual (TE 1e-4 um)
 SHOOT_ITER = 25
 
@@ -123,6 +125,20 @@ class CycleMap:
         rows = np.flatnonzero(self.src >= 0)
         self.S[rows, self.src[rows]] = 1.0
 
+    @cached_property
+    def _mode(self):
+        return mesh_mode(self, 1.0)
+
+    @property
+    def natural_frequency(self) -> float:
+        """The mesh mode's natural frequency, rad/s (``mesh_mode``)."""
+        return self._mode[0]
+
+    @property
+    def damping_ratio(self) -> float:
+        """The mesh mode's damping ratio of critical (``mesh_mode``)."""
+        return self._mode[1]
+
     @property
     def static_force(self) -> float:
         """W = ``abs(T)`` / rb2, N: the force factor's reference."""
@@ -143,7 +159,7 @@ class CycleMap:
         y, failed = cycle(np.ascontiguousarray(y0, float), float(speed), self.theta0,
                           self.pitch / speed, self.steps, s.mass, s.geo, s.law, s.kmin, s.nk,
                           s.mods, self.body, float(self.model.torque), self.rb, monodromy, Phi,
-                          te, ft, NEWTON_TOL, STEP_ITER)
+                          te, ft, NEWTON_TOL, STEP_ITER, ACCEPT)
         return self.relabel(y), te, ft, (self.S @ Phi if monodromy else None), failed
 
     def static_start(self, speed):
