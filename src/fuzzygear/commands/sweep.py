@@ -253,6 +253,11 @@ def _report(res, method, z1, natural):
     if method == "periodic":
         folds = ", ".join(f"{f:.5g} rad/s" for f in res.folds) or "none in the range"
         console.print(f"folds (a run-up or run-down jumps there): {folds}")
+        for a, b in getattr(res, "untraced", ()):
+            sys.stderr.write(f"warning: from {a:.5g} to {b:.5g} rad/s the run-up and the "
+                             "run-down reach different states and the curve between them "
+                             "turns finer than the speeds asked: its unstable states and folds "
+                             "there are not reported (ask more speeds in that band)\n")
     if st.any():
         i = int(np.flatnonzero(st)[np.argmax(res.dte_pp[st])])
         console.print(f"largest stable DTE: {res.dte_pp[i]:.4g} µm peak-to-peak at "

@@ -17,20 +17,18 @@ covers it by Newton's method at that speed: every number reported is a converged
 at the speed it is given for, never an interpolation between traced points.
 """
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from .damping import resolved
 from .dynamics import DynamicSettings
+from .passes import ABOVE, ANGLE_SCALE, beyond, counter, run_pass, states_differ
 from .periodic import SHOOT_TOL, STEPS, CycleMap, SteadyState
 
-ANGLE_SCALE = 1e-5  # rad: the scaled variables' unit of the angles (a TE of about 1 um)
 FOLD_TOL = 2e-3  # relative: a fold's speed is bisected to this
-ABOVE = 0.15  # of the range (at least 10 % of the top speed): how far above it a fold is sought
 TRACE_POINTS = 80  # points a trace takes at most
-PASS_STEP = 0.05  # relative: the largest speed step of a run-up or run-down pass
-SETTLE = 30  # mesh cycles a pass integrates where its branch ends (a jump)
+STALL_POINTS = 20  # points after which a trace that has not covered ``stall`` rad/s stops
 
 
 @dataclass(frozen=True)
@@ -62,6 +60,9 @@ class PeriodicSweep:
     z1: int
     states: tuple = ()
     passes: np.ndarray | None = None  # (speed, run-up DTE p-p, run-down DTE p-p) rows, um
+    # (lowest, highest) speed, rad/s, of each band where the run-up and run-down differ and
+    # the curve between them was not traced: its unstable states and folds are not reported
+    untraced: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
 
     @property
     def mesh_frequency(self):
@@ -125,11 +126,13 @@ class _Tracer:
 
 
 def trace(cm: CycleMap, lo, hi, start: SteadyState, ds=0.1, max_points=400, reach=0.3,
-          sense=1.0):
+          sense=1.0, stall=0.0):
     """The curve of fixed points from ``start`` until om leaves [lo - reach (hi - lo),
     hi + reach (hi - lo)]: past the range, so that a fold just outside it, where a branch
-    turns back into it, is found; first towards higher speeds (``sense`` 1) or lower (-1). A
-    list of ``PathPoint`` and the fold speeds (bisected)."""
+    turns back into it, is found; first towards higher speeds (``sense`` 1) or lower (-1); it
+    stops after ``STALL_POINTS`` points that span less than ``stall`` rad/s (a curve that
+    wiggles finer than the speeds asked). A list of ``PathPoint`` and the fold speeds
+    (bisected)."""
     tr = _Tracer(cm, lo, hi)
     out = tr.system(start.y0, start.speed)
     if out is None:
@@ -143,6 +146,8 @@ def trace(cm: CycleMap, lo, hi, start: SteadyState, ds=0.1, max_points=400, reac
     span = max(hi - lo, 0.10 * hi / max(reach, 1e-9))
     bottom, top = lo - reach * span, hi + reach * span
     while len(path) < max_points and bottom <= w <= top:
+        if len(path) == STALL_POINTS and _span(path) < stall:
+            break  # turning finer than the speeds asked: it would take thousands of points
         got = tr.correct(x, w, t, ds)
         if got is None:
             ds *= 0.5
@@ -157,6 +162,11 @@ def trace(cm: CycleMap, lo, hi, start: SteadyState, ds=0.1, max_points=400, reac
         path.append(PathPoint(state, float(t[-1])))
         ds = min(ds * 1.5, ds_max)
     return path, _real_folds(path, folds)
+
+
+def _span(path):
+    w = [p.state.speed for p in path]
+    return max(w) - min(w)
 
 
 def _real_folds(path, folds):
@@ -221,25 +231,26 @@ def periodic_sweep(model, speeds, settings=None, steps=STEPS, progress=None, exe
     small steps; where they differ, two stable states coexist and the curve between them is
     traced by continuation, through its folds, for the unstable branch and the jump speeds;
     each requested speed the trace covers is solved on it. ``executor`` (a
-    ``concurrent.futures`` executor) runs the run-down beside the run-up; ``progress(done,
+    ``concurrent.futures`` executor) traces above the range beside the run-down; ``progress(done,
     total)`` counts the passes' speeds. ``cycle_map``: the map to sweep in place of
     ``model``'s (``meshdynamics.LawCycleMap``: the mesh-law model; ``model`` then unused)."""
     speeds = np.unique(np.asarray(speeds, float))
     cm = _map(model, settings, steps, cycle_map)
     total = 2 * speeds.size
     lo, hi = float(speeds[0]), float(speeds[-1])
-    up = _pass(cm, speeds, _counter(progress, 0, total))
+    up = run_pass(cm, speeds, counter(progress, 0, total))
     paths, folds = [], []
     top = up[-1]
+    above = None
     if top.converged:  # a fold just above the range: the run-up would jump there
-        path, f = trace(cm, lo, hi, top, reach=ABOVE, max_points=TRACE_POINTS // 2)
+        args = (cm, lo, hi, top, 0.1, TRACE_POINTS // 2, ABOVE)
+        above = executor.submit(trace, *args) if executor is not None else trace(*args)
+    first = beyond(cm, top, lo, hi) if top.converged else None
+    down = run_pass(cm, speeds[::-1], counter(progress, speeds.size, total), first, top)
+    if above is not None:
+        path, f = above.result() if executor is not None else above
         paths.append(path)
         folds += f
-    first = _beyond(cm, top, lo, hi) if top.converged else None
-    if executor is not None and first is None:
-        down = executor.submit(_pass, cm, speeds[::-1], None, None, top).result()
-    else:
-        down = _pass(cm, speeds[::-1], _counter(progress, speeds.size, total), first, top)
     if progress:
         progress(total, total)
     down = down[::-1]
@@ -247,20 +258,23 @@ def periodic_sweep(model, speeds, settings=None, steps=STEPS, progress=None, exe
     for st in (*up, *down):
         if st.converged:
             _keep(cm, st.speed, st, rows)
-    differ = [i for i in range(speeds.size) if _differ(cm, up[i], down[i])]
+    differ = [i for i in range(speeds.size) if states_differ(cm, up[i], down[i])]
+    untraced = np.zeros((0, 2))
     if differ and not _covered(paths, speeds[differ]):
         a, b = max(differ[0] - 1, 0), min(differ[-1] + 1, speeds.size - 1)
         if up[a].converged:
             path, f = trace(cm, speeds[a], speeds[b], up[a], reach=0.1,
-                            max_points=TRACE_POINTS)
+                            max_points=TRACE_POINTS, stall=(speeds[b] - speeds[a]) / (b - a))
             paths.append(path)
             folds += f
+        if not _covered(paths, speeds[differ]):
+            untraced = np.array([[speeds[differ[0]], speeds[differ[-1]]]])
     for path in paths:
         for idx in _branches(path):
             _solve_branch(cm, path, idx, speeds, rows)
     res = _result(cm, speeds, rows, paths, folds)
     pp = [[s.dte_pp if s.converged else np.nan for s in p] for p in (up, down)]
-    return replace(res, passes=np.column_stack([speeds, *pp]))
+    return replace(res, passes=np.column_stack([speeds, *pp]), untraced=untraced)
 
 
 def _covered(paths, speeds):
@@ -269,112 +283,6 @@ def _covered(paths, speeds):
     w = np.concatenate([[p.state.speed for p in path] for path in paths]) if paths else []
     return len(w) > 1 and all(np.sum(np.diff(np.sign(np.asarray(w) - om)) != 0) >= 2
                               for om in speeds)
-
-
-def _counter(progress, offset, total):
-    return None if progress is None else (lambda i: progress(offset + i, total))
-
-
-def _pass(cm, speeds, progress=None, first=None, fallback=None):
-    """The states at ``speeds`` in their order, as a run-up or run-down reaches them: from
-    each state the next, through intermediate speeds at most ``PASS_STEP`` apart (not
-    reported), by Newton's method from the branch's tangent; where the branch ends (a fold:
-    Newton fails or lands off the tangent), the motion is integrated ``SETTLE`` cycles at
-    the new speed from the last state, as the experiment's jumps, and Newton started there.
-    The first state from ``first`` (a state at another speed) or, as one after a failure,
-    from the static state; where neither converges at the first speed, from ``fallback`` (the
-    run-up's state there, where the run-down starts as the experiment does)."""
-    out, last = [], first
-    for om in speeds:
-        if last is not None:
-            for w in _between(last.speed, om):
-                last = _advance(cm, last, w)
-                if last is None:
-                    break
-        st = _advance(cm, last, om) if last is not None else None
-        if st is None:
-            st = cm.steady(om)
-            if not st.converged:
-                st = cm.steady(om, settle=20)
-        if not st.converged and not out and fallback is not None and fallback.converged:
-            st = cm.steady(om, fallback.y0, y0_speed=fallback.speed)
-        out.append(st)
-        last = st if st.converged else None
-        if progress:
-            progress(len(out))
-    return out
-
-
-def _advance(cm, last, w, depth=2):
-    """The state at ``w`` on ``last``'s branch (``_follow``), or where the motion goes when the
-    branch ends before ``w`` (``_settled``); None if neither converges."""
-    st, end = _follow(cm, last, w, depth)
-    return st if st is not None else _settled(cm, end, w)
-
-
-def _follow(cm, last, w, depth=2):
-    """(the state at ``w`` on ``last``'s branch or None where it ends before, the last state
-    on it reached), the step halved up to ``depth`` times."""
-    st = _on_branch(cm, last, w)
-    if st is not None:
-        return st, st
-    if depth > 0:
-        mid = _on_branch(cm, last, 0.5 * (last.speed + w))
-        if mid is not None:
-            return _follow(cm, mid, w, depth - 1)
-    return None, last
-
-
-def _settled(cm, last, w):
-    """Where the motion from ``last`` goes at ``w``: settled ``SETTLE`` cycles (a jump's
-    transient dies over tens), three times as long again if need be, then Newton; or None."""
-    y = last.y0.copy()
-    y[cm.n:] *= w / last.speed
-    for cycles in (SETTLE, 3 * SETTLE):
-        y = cm.settle(y, w, cycles)
-        st = cm.steady(w, y)
-        if st.converged:
-            return st
-    return None
-
-
-def _beyond(cm, top, lo, hi):
-    """The state the run-up jumps to where its branch ends above the range (followed in the
-    pass's steps as far as ``ABOVE`` of the range, at least 10 % of the top speed): the
-    run-down's start; None where the branch runs on."""
-    reach = hi + max(ABOVE * (hi - lo), 0.10 * hi)
-    last = top
-    for w in (*_between(top.speed, reach), reach):
-        st, end = _follow(cm, last, w)
-        if st is None:
-            return _settled(cm, end, w)
-        last = st
-    return None
-
-
-def _on_branch(cm, last, w):
-    """Newton at ``w`` from ``last``'s tangent; None unless it converges near the tangent's
-    guess (else it has left the branch: a fold lies between)."""
-    try:
-        guess = last.y0 + (w - last.speed) * cm.slope(last)
-    except np.linalg.LinAlgError:
-        return None
-    st = cm.steady(w, guess)
-    step = np.max(np.abs(guess - last.y0)[:cm.n])
-    if st.converged and np.max(np.abs(st.y0 - guess)[:cm.n]) <= 0.5 * step + ANGLE_SCALE:
-        return st
-    return None
-
-
-def _between(a, b):
-    """Speeds strictly between a and b, geometrically spaced at most ``PASS_STEP`` apart."""
-    n = int(np.ceil(abs(np.log(b / a)) / np.log1p(PASS_STEP)))
-    return a * (b / a) ** (np.arange(1, n) / n) if n > 1 else np.zeros(0)
-
-
-def _differ(cm, a, b):
-    return (a is not None and b is not None and a.converged and b.converged
-            and np.max(np.abs(a.y0 - b.y0)[:cm.n]) > 1e-3 * ANGLE_SCALE)
 
 
 def _keep(cm, om, st, rows):
@@ -489,11 +397,11 @@ def _map(model, settings, steps, cycle_map):
 def run_up_and_down(model, speeds, settings=None, steps=STEPS):
     """The run-up's and the run-down's steady states at ``speeds`` (rad/s, ascending), as
     ``periodic_sweep`` finds them (``converged`` False where none was found; the run-down
-    from the state the run-up jumps to just above the range, ``_beyond``, else from the top
+    from the state the run-up jumps to just above the range, ``passes.beyond``, else from the top
     speed's static state), without the unstable branch: a fuzzy sweep's run."""
     speeds = np.unique(np.asarray(speeds, float))
     model = resolved(model, settings or DynamicSettings())  # the ratios' damping
     cm = CycleMap(model, settings, steps)
-    up = _pass(cm, speeds)
-    first = _beyond(cm, up[-1], speeds[0], speeds[-1]) if up[-1].converged else None
-    return up, _pass(cm, speeds[::-1], None, first, up[-1])[::-1]
+    up = run_pass(cm, speeds)
+    first = beyond(cm, up[-1], speeds[0], speeds[-1]) if up[-1].converged else None
+    return up, run_pass(cm, speeds[::-1], None, first, up[-1])[::-1]
