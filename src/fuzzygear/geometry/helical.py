@@ -1,10 +1,10 @@
 """Helical gears and pairs: the transverse section, the helix, and the contact lines in the
 plane of action (units: mm, rad).
 
-A helical gear is given as the standards give it (ISO 21771:2007, clause 4 and 5; ISO
-6336-1:2019, clause 4): by its **normal** module m_n and normal pressure angle alpha_n, those
-of the generating rack, the helix angle beta at the reference circle and the hand. Its
-transverse section (the plane normal to the axis) is an involute spur gear (``Gear``) of
+A helical gear is given as the standards give it (ISO 21771:2007; ISO 6336-1:2019): by its
+**normal** module m_n and normal pressure angle alpha_n, those of the generating rack, the
+helix angle beta at the reference circle and the hand. Its transverse section (the plane normal
+to the axis) is an involute spur gear (``Gear``) of
 
 * transverse module         m_t = m_n / cos(beta)
 * transverse pressure angle tan(alpha_t) = tan(alpha_n) / cos(beta)
@@ -13,11 +13,13 @@ transverse section (the plane normal to the axis) is an involute spur gear (``Ge
 * profile shift             x_t = x_n cos(beta)   (the rack moves x_n m_n = x_t m_t)
 * thinning                  (given in the normal section) / cos(beta)
 
-(ISO 21771:2007 eqs. (4)-(11); Litvin and Fuentes, *Gear Geometry and Applied Theory*, 2nd
-ed., ch. 14). The rack's tip round rho, a circle in the normal section, is an ellipse in the
-transverse one; the transverse ``Gear`` takes the circle of radius rho_t with
-rho_t (1 - sin alpha_t) = rho (1 - sin alpha_n), which ends the rack's straight flank at the
-same height and so puts the form circle where it is (the fillet between is close, not exact).
+(ISO 21771:2007, the cylindrical gears' geometry; Litvin and Fuentes, *Gear Geometry and
+Applied Theory*, 2nd ed., 2004, on helical involute gears; the equation numbers of the
+standards are not quoted: not checked against their text here). The rack's tip round rho, a
+circle in the normal section, is an ellipse in the transverse one; the transverse ``Gear``
+takes the circle of radius rho_t with rho_t (1 - sin alpha_t) = rho (1 - sin alpha_n), which
+ends the rack's straight flank at the same height and so puts the form circle where it is (the
+fillet between is close, not exact).
 
 Hand: a **right**-hand tooth turns counter-clockwise (seen from +z, the pair's frame of
 ``geometry.pair``) as the face coordinate z grows, by z tan(beta) / r at the reference radius
@@ -30,8 +32,8 @@ face (the faces of both gears are centred on each other; the pair's face width b
 smaller of the two).
 
 **Zone of action.** In the plane of action (tangent to both base cylinders) the contact is a
-set of straight lines, each inclined at beta_b to the axis, spaced by the transverse base
-pitch p_bt along the path of contact, inside the rectangle of the path of contact g_alpha (the
+set of straight lines, each inclined at beta_b to the axis, spaced by the transverse base pitch
+p_bt along the path of contact, inside the rectangle of the path of contact g_alpha (the
 transverse one) times the face width b. The position is the house's cycle ratio c (one mesh
 cycle is one base pitch; ``ltca`` and ``model`` use the same): pair k (pinion tooth k on gear
 tooth k, in mesh order) touches at face coordinate z at distance
@@ -41,14 +43,14 @@ tooth k, in mesh order) touches at face coordinate z at distance
 
 from the start of contact along the path, inside the zone where 0 <= u <= g_alpha, so pair 0
 reaches the start of contact in the middle of the face at c = 0, as the spur pair's tooth 0
-does. On the pinion's flank that is roll length s_1 = s_start + u; on the gear's,
-s_2 = T1T2 - s_1 (``flank.active_rolls``). A line spans b tan(beta_b) of the path across the
-face, so the overlap ratio eps_beta = b tan(beta_b) / p_bt = b sin(beta) / (pi m_n) counts
-how many base pitches it covers (ISO 21771:2007 eq. (60)). Summing the part of each line
-inside the rectangle gives the total length of the contact lines L(c); its mean over a cycle
-is g_alpha b / (p_bt cos(beta_b)) = b eps_alpha / cos(beta_b) (ISO 6336-1:2019 eq. (45),
-the mean length of the lines of contact), and L(c) is constant when eps_alpha or eps_beta is
-a whole number.
+does. On the pinion's flank that is roll length s_1 = s_start + u; on the gear's, s_2 = T1T2 -
+s_1 (``flank.active_rolls``). A line spans b tan(beta_b) of the path across the face, so the
+overlap ratio eps_beta = b tan(beta_b) / p_bt = b sin(beta) / (pi m_n) counts how many base
+pitches it covers (ISO 21771:2007). Summing the part of each line inside the rectangle gives
+the total length of the contact lines L(c); its mean over a cycle is g_alpha b / (p_bt
+cos(beta_b)) = b eps_alpha / cos(beta_b) (the zone's area over the lines' spacing p_bt
+cos(beta_b); the mean length of the lines of contact as ISO 6336-1 takes it), and L(c) is
+constant when eps_alpha or eps_beta is a whole number.
 
 Helix angle 0 gives ``Gear`` and ``GearPair`` objects equal, field for field and bit for bit,
 to the spur ones built from the same numbers: nothing is divided by cos(0) that it changes,
@@ -126,19 +128,19 @@ class HelicalGear:
 
     @cached_property
     def transverse_module(self) -> float:
-        """m_t = m_n / cos(beta), mm (ISO 21771:2007 eq. (4))."""
+        """m_t = m_n / cos(beta), mm (ISO 21771)."""
         return self.normal_module / np.cos(self.helix_angle)
 
     @cached_property
     def transverse_pressure_angle(self) -> float:
-        """alpha_t from tan(alpha_t) = tan(alpha_n) / cos(beta), rad (ISO 21771 eq. (5))."""
+        """alpha_t from tan(alpha_t) = tan(alpha_n) / cos(beta), rad (ISO 21771)."""
         if self.spur:
             return self.normal_pressure_angle
         return float(np.arctan(np.tan(self.normal_pressure_angle) / np.cos(self.helix_angle)))
 
     @cached_property
     def base_helix_angle(self) -> float:
-        """beta_b from sin(beta_b) = sin(beta) cos(alpha_n), rad (ISO 21771 eq. (11))."""
+        """beta_b from sin(beta_b) = sin(beta) cos(alpha_n), rad (ISO 21771)."""
         return float(np.arcsin(np.sin(self.helix_angle) * np.cos(self.normal_pressure_angle)))
 
     @cached_property
@@ -170,7 +172,7 @@ class HelicalGear:
 
     @cached_property
     def axial_pitch(self) -> float:
-        """Axial pitch p_x = pi m_n / sin(beta), mm; inf for spur (ISO 21771 eq. (18))."""
+        """Axial pitch p_x = pi m_n / sin(beta), mm; inf for spur (ISO 21771)."""
         return np.inf if self.spur else np.pi * self.normal_module / np.sin(self.helix_angle)
 
 
@@ -223,7 +225,7 @@ class HelicalPair:
 
     @cached_property
     def normal_base_pitch(self) -> float:
-        """p_bn = pi m_n cos(alpha_n) = p_bt cos(beta_b), mm (ISO 21771 eq. (16))."""
+        """p_bn = pi m_n cos(alpha_n) = p_bt cos(beta_b), mm (ISO 21771)."""
         return np.pi * self.pinion.normal_module * np.cos(self.pinion.normal_pressure_angle)
 
     @property
@@ -244,7 +246,7 @@ class HelicalPair:
 
     @cached_property
     def overlap_ratio(self) -> float:
-        """eps_beta = b sin(beta) / (pi m_n) (ISO 21771:2007 eq. (60))."""
+        """eps_beta = b sin(beta) / (pi m_n) (ISO 21771)."""
         return self.face_width * np.sin(self.helix_angle) / (np.pi * self.pinion.normal_module)
 
     @property
@@ -255,7 +257,7 @@ class HelicalPair:
     @cached_property
     def mean_contact_line_length(self) -> float:
         """Mean total length of the contact lines over a cycle, b eps_alpha / cos(beta_b), mm
-        (ISO 6336-1:2019 eq. (45))."""
+        (ISO 6336-1)."""
         return self.face_width * self.transverse_contact_ratio / np.cos(self.base_helix_angle)
 
     def contact_line_length(self, position):
