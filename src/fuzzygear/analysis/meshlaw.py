@@ -84,6 +84,11 @@ class MeshLaw:
     base_radius: float
     case_torque: float
     solver: str
+    positions: int = 0  # the equally spaced positions j / positions among cycle_ratio
+
+    def __post_init__(self):
+        if not self.positions:
+            object.__setattr__(self, "positions", int(self.cycle_ratio.size))
 
     @property
     def flank(self) -> np.ndarray:
@@ -136,7 +141,7 @@ class MeshLaw:
             return 1e-3 * X, Y, 1e3 * D, kink
 
         return MeshTable.from_flanks(mm(self._knots(-1)), mm(self._knots(1)),
-                                     1e-3 * self.onset_um)
+                                     1e-3 * self.onset_um, self.cycle_ratio, self.positions)
 
     def _onset(self, c):
         """The coast and drive onsets (um) at ``c``, interpolated like the table."""
@@ -145,10 +150,16 @@ class MeshLaw:
         return (1 - w) * o[i0, 0] + w * o[i1, 0], (1 - w) * o[i0, 1] + w * o[i1, 1]
 
     def _cell(self, c):
-        n = self.cycle_ratio.size
-        u = np.mod(np.asarray(c, float), 1.0) * n
-        i0 = np.floor(u).astype(int) % n
-        return i0, (i0 + 1) % n, u - np.floor(u)
+        """(i0, i1, w): the positions either side of each of ``c`` (periodic) and its
+        fraction of the way from the first (``model._law_kernel.cell``'s, for arrays)."""
+        g = self.cycle_ratio
+        n = g.size
+        u = np.mod(np.asarray(c, float), 1.0)
+        i1 = np.searchsorted(g, u, side="right")
+        i0 = i1 - 1
+        c0 = np.where(i0 >= 0, g[i0 % n], g[-1] - 1.0)
+        c1 = np.where(i1 < n, g[i1 % n], g[0] + 1.0)
+        return i0 % n, i1 % n, (u - c0) / (c1 - c0)
 
     def _knots(self, sign):
         """(X (P, K) deflections ascending, Y (K,) forces ascending, D (P, K) their
@@ -255,7 +266,10 @@ def mesh_law(case, torques, positions=64, solver="ltca", option="torques") -> Me
     t = _check_torques(np.asarray(torques, float), float(case.load.torque), option)
     curve, model = _solver(case, solver, positions)
     runs = [curve(model, float(x)) for x in t]
-    onsets = {sign: curve(model, sign * ONSET * _smallest(t, sign)) for sign in (-1, 1)
+    grid = _grid(curve, model, t, runs)
+    if grid.size > positions:
+        runs = [curve(model, float(x), grid) for x in t]
+    onsets = {sign: curve(model, sign * ONSET * _smallest(t, sign), grid) for sign in (-1, 1)
               if np.any(np.sign(t) == sign)}
     c = runs[0].cycle_ratio
     te = np.column_stack([r.ste_um for r in runs])
@@ -278,9 +292,48 @@ def mesh_law(case, torques, positions=64, solver="ltca", option="torques") -> Me
                   pairs=np.column_stack([r.pairs_in_contact for r in runs]),
                   contact_change=change, onset_um=onset, onset_stiffness=np.zeros_like(onset),
                   backlash_um=jbn, base_radius=rb2, case_torque=float(case.load.torque),
-                  solver=solver)
+                  solver=solver, positions=int(positions))
     k, k0 = _table_stiffness(law, option)
     return replace(law, stiffness=k, onset_stiffness=k0)
+
+
+CHANGE_TOL = 1e-5  # of the cycle: how closely a change of the contacts is located
+
+
+def _grid(curve, model, t, runs):
+    """The equally spaced positions and, where a torque's contacts change between two of
+    them (a pair comes in or leaves: its STE has a kink there, as steep as 40 um a cycle
+    on the reference pair), the two ends of that change located by bisection to
+    ``CHANGE_TOL``: the law, linear in c between positions, then follows the kink (one
+    interpolated cell across it erred by 1 % of the STE at 64 or 128 positions)."""
+    c = runs[0].cycle_ratio
+    extra = []
+    for x, run in zip(t, runs, strict=True):
+        k = _signature(run)
+        cells = np.flatnonzero(np.any(k != np.roll(k, -1, axis=0), axis=1))
+        if not cells.size:
+            continue
+        lo, hi = c[cells], np.where(cells + 1 < c.size, c[(cells + 1) % c.size], 1.0)
+        ref = k[cells]
+        while np.max(hi - lo) > CHANGE_TOL:
+            mid = 0.5 * (lo + hi)
+            same = np.all(_signature(curve(model, float(x), mid)) == ref, axis=1)
+            lo, hi = np.where(same, mid, lo), np.where(same, hi, mid)
+        extra += [lo, np.mod(hi, 1.0)]
+    if not extra:
+        return c
+    g = np.unique(np.concatenate([c, *extra]))
+    keep = np.r_[True, np.diff(g) > 0.1 * CHANGE_TOL]  # a change at a position: once
+    return g[keep | np.isin(g, c)]
+
+
+def _signature(s):
+    """How many pairs touch at each position, how (the sum of their contacts' kinds) and how
+    many on their back flanks, (P, 3): unlike ``_contacts`` the same for any window of
+    pairs a solve takes."""
+    on = s.force > 0
+    return np.column_stack([on.sum(1), np.where(on, s.kind, 0).sum(1),
+                            (s.back_force > 0).sum(1)])
 
 
 def _contacts(s):
@@ -302,12 +355,14 @@ def _solver(case, solver, positions):
         from ..case.build import ltca_model
         from ..ltca import ltca_ste
 
-        return (lambda m, x: ltca_ste(replace(m, torque=x), positions)), ltca_model(case, model)
+        return (lambda m, x, c=None: ltca_ste(replace(m, torque=x), positions, cycle=c)), \
+            ltca_model(case, model)
     if solver == "static":
         from ..model import static_ste
 
         xtol, most = case.solver.xtol, case.solver.max_iter
-        return (lambda m, x: static_ste(replace(m, torque=x), positions, xtol, most)), model
+        return (lambda m, x, c=None: static_ste(replace(m, torque=x), positions, xtol, most,
+                                                cycle=c)), model
     raise InputError("solver", f"must be ltca or static, got {solver!r}")
 
 
@@ -378,6 +433,8 @@ def _refuse(law, p, sign, option, what):
 
 
 def case_stiffness(law: MeshLaw):
-    """The local stiffness (N/um) over the cycle at the case's torque, (P,)."""
+    """The local stiffness (N/um) over the cycle at the case's torque, at the table's equally
+    spaced positions j / positions, (positions,)."""
     f = law.case_torque / law.base_radius
-    return law.stiffness_at(law.cycle_ratio, law.deflection(law.cycle_ratio, f))
+    c = np.arange(law.positions) / law.positions
+    return law.stiffness_at(c, law.deflection(c, f))

@@ -74,7 +74,7 @@ def plot_mesh_law(law: MeshLaw):
     lo = min(law.deflection_um.min(), law.onset_um.min())
     d = np.linspace(lo - 1.0, law.deflection_um.max() + 1.0, 600)
     for c in (0.0, 0.25, 0.5, 0.75):
-        p = int(round(c * law.cycle_ratio.size)) % law.cycle_ratio.size
+        p = int(np.argmin(np.abs(law.cycle_ratio - c)))
         (line,) = left.plot(d, law.force(law.cycle_ratio[p], d), lw=1,
                             label=f"c = {law.cycle_ratio[p]:.3g}")
         left.plot(law.deflection_um[p], law.force_N, "o", ms=3, color=line.get_color())
@@ -83,7 +83,7 @@ def plot_mesh_law(law: MeshLaw):
     left.set_ylabel("mesh force F (N)")
     left.legend(fontsize=7)
     k = case_stiffness(law)
-    right.plot(law.cycle_ratio, k, "o-", ms=3)
+    right.plot(np.arange(law.positions) / law.positions, k, "o-", ms=3)
     right.set_xlabel("mesh cycle ratio")
     right.set_ylabel("local mesh stiffness (N/µm)")
     right.set_title(f"at {law.case_torque:g} N mm ({law.solver})", fontsize=9)

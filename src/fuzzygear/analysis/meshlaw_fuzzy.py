@@ -99,7 +99,7 @@ class MeshModel:
         case = self.case.with_values(values) if values else self.case
         law = mesh_law(case, np.array(self.torques), self.positions, self.solver, OPTION)
         k = case_stiffness(law)
-        te = law.deflection(law.cycle_ratio, law.case_torque / law.base_radius)
+        te = law.deflection(self.cycle_ratio(), law.case_torque / law.base_radius)
         return np.concatenate([[k.mean()], k, te])
 
     def study(self, cfg) -> "MeshStudy":

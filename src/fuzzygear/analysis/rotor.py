@@ -147,22 +147,23 @@ def mesh_stiffness_curve(law, torque=None, rtol=1e-6):
     def curve(c):
         return UM * law.stiffness_at(c, law.deflection(c, f))
 
-    return _refine(curve, law.cycle_ratio.size, rtol)
+    return _refine(curve, law.cycle_ratio, rtol)
 
 
-def _refine(curve, positions, rtol):
-    """Samples (c, k) of ``curve`` over [0, 1]: the law's positions, each also approached
-    from the cell before it (1e-9 of a cell), and the quarter points of every interval where
-    the line between its ends misses the curve at one of them by more than ``rtol``, until
+def _refine(curve, grid, rtol):
+    """Samples (c, k) of ``curve`` over [0, 1]: the law's positions ``grid``, each also
+    approached from the cell before it (1e-9 of the smallest cell), and the quarter points of
+    every interval where the line between its ends misses the curve at one of them by more
+    than ``rtol``, until
     none does or the interval is 4e-9 of a cell. At a tabulated torque the law is linear
     in c between its positions (nothing is added); between two tabulated torques its
     stiffness jumps where a pair comes in between them (at a position, or inside a cell
     where its tangents' form changes side: the piece past the jump can lie on the line
     between the cell's ends, which is why one midpoint is not enough), and the quartering
     closes in on the jump."""
-    h = 1.0 / positions
-    c = np.sort(np.concatenate([np.arange(positions + 1) * h,
-                                np.arange(1, positions + 1) * h - 1e-9 * h]))
+    ends = np.r_[grid, 1.0]
+    h = float(np.min(np.diff(ends)))  # the smallest cell
+    c = np.sort(np.concatenate([ends, ends[1:] - 1e-9 * h]))
     k = curve(c)
     quarters = np.array([0.25, 0.5, 0.75])
     for _ in range(40):

@@ -48,16 +48,33 @@ def _hermite(x, y, k, kink, q):
 
 
 @njit(cache=True)
-def law_force(c, q, X, Y, D, kink, onset, has):
+def cell(c, grid):
+    """(i0, i1, w) of cycle ratio ``c`` (periodic) on ``grid`` (P,), ascending in [0, 1):
+    the positions either side of it and its fraction of the way from the first."""
+    P = grid.shape[0]
+    u = c - np.floor(c)
+    lo, hi = 0, P  # the first index whose ratio exceeds u, by bisection
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if grid[mid] <= u:
+            lo = mid + 1
+        else:
+            hi = mid
+    i1, i0 = lo, lo - 1
+    c0 = grid[i0] if i0 >= 0 else grid[P - 1] - 1.0
+    c1 = grid[i1] if i1 < P else grid[0] + 1.0
+    return i0 % P, i1 % P, (u - c0) / (c1 - c0)
+
+
+@njit(cache=True)
+def law_force(c, q, X, Y, D, kink, onset, has, grid):
     """(F N, dF/ddelta N/mm) of the tabulated law at cycle ratio ``c`` and deflection ``q``
     (mm). X (2, P, K) the knots' deflections (mm, ascending; coast flank 0, drive 1), Y (2, K)
     their forces (N), D (2, P, K) their slopes (N/mm), kink (2, P, K - 1), onset (P, 2) the
-    flanks' onsets (mm), ``has`` (2,) whether the table has the flank (NaN on one it has not)."""
-    P, K = X.shape[1], X.shape[2]
-    u = (c - np.floor(c)) * P
-    i0 = int(np.floor(u)) % P
-    i1 = (i0 + 1) % P
-    w = u - np.floor(u)
+    flanks' onsets (mm), ``has`` (2,) whether the table has the flank (NaN on one it has not),
+    ``grid`` (P,) the positions' cycle ratios."""
+    K = X.shape[2]
+    i0, i1, w = cell(c, grid)
     coast0 = (1 - w) * onset[i0, 0] + w * onset[i1, 0]
     drive0 = (1 - w) * onset[i0, 1] + w * onset[i1, 1]
     if q > drive0:
@@ -79,8 +96,8 @@ def law_force(c, q, X, Y, D, kink, onset, has):
 
 
 @njit(cache=True)
-def law_cycle(y0, period, steps, mass, damping, load, X, Y, D, kink, onset, has, monodromy,
-              Phi, te, ftot, tol, max_iter):
+def law_cycle(y0, period, steps, mass, damping, load, X, Y, D, kink, onset, has, grid,
+              monodromy, Phi, te, ftot, tol, max_iter):
     """Integrate (delta, delta') from y0 (mm, mm/s) over one mesh cycle of ``period`` s in
     ``steps`` steps; returns (the end state, 0 or the first step whose Newton iteration did not
     converge + 1). ``te`` (steps + 1) receives delta (mm) and ``ftot`` the mesh force (N) at
@@ -89,7 +106,7 @@ def law_cycle(y0, period, steps, mass, damping, load, X, Y, D, kink, onset, has,
     h = period / steps
     hh = 0.5 * h
     q0, v0 = y0[0], y0[1]
-    f0, k0 = law_force(0.0, q0, X, Y, D, kink, onset, has)
+    f0, k0 = law_force(0.0, q0, X, Y, D, kink, onset, has, grid)
     Q0 = load - f0 - damping * v0
     te[0], ftot[0] = q0, f0
     p00, p01, p10, p11 = 1.0, 0.0, 0.0, 1.0  # rows dq, dv; columns d/dq0, d/dv0
@@ -102,7 +119,7 @@ def law_cycle(y0, period, steps, mass, damping, load, X, Y, D, kink, onset, has,
         q1, f1, k1, S = q0, f0, k0, mass
         for _ in range(max_iter):
             q1 = q0 + hh * (v0 + v1)
-            f1, k1 = law_force(c1, q1, X, Y, D, kink, onset, has)
+            f1, k1 = law_force(c1, q1, X, Y, D, kink, onset, has, grid)
             Q1 = load - f1 - damping * v1
             S = mass + hh * damping + hh * hh * k1
             dv = -(mass * (v1 - v0) - hh * (Q0 + Q1)) / S
@@ -111,7 +128,7 @@ def law_cycle(y0, period, steps, mass, damping, load, X, Y, D, kink, onset, has,
                 ok = np.isfinite(dv)
                 break
         q1 = q0 + hh * (v0 + v1)
-        f1, k1 = law_force(c1, q1, X, Y, D, kink, onset, has)
+        f1, k1 = law_force(c1, q1, X, Y, D, kink, onset, has, grid)
         Q1 = load - f1 - damping * v1
         if not ok and failed == 0:
             failed = n + 1

@@ -49,6 +49,11 @@ class MeshTable:
         Deflection where each flank's contact begins (coast, drive), mm.
     has : ndarray (2,) of bool
         Whether the table has the flank (a flank it has not gives NaN: the step fails).
+    grid : ndarray (P,)
+        The positions' cycle ratios, ascending in [0, 1) (default j / P).
+    base : int
+        The table's equally spaced positions, j / base, all among ``grid`` (the others are
+        where the contacts change): what the mean stiffness averages (default P).
     """
 
     X: np.ndarray
@@ -57,9 +62,18 @@ class MeshTable:
     kink: np.ndarray
     onset: np.ndarray
     has: np.ndarray
+    grid: np.ndarray = None
+    base: int = 0
+
+    def __post_init__(self):
+        p = self.X.shape[1]
+        if self.grid is None:
+            object.__setattr__(self, "grid", np.arange(p) / p)
+        if not self.base:
+            object.__setattr__(self, "base", p)
 
     @classmethod
-    def from_flanks(cls, coast, drive, onset):
+    def from_flanks(cls, coast, drive, onset, grid=None, base=0):
         """From each flank's (X (P, K) mm, Y (K,) N, D (P, K) N/mm, kink (P, K - 1)) or None,
         and the onsets (P, 2) mm: the flank with fewer knots padded on its straight end (knots
         on the end tangent, as the law goes on past its last load), so that both have K."""
@@ -73,7 +87,8 @@ class MeshTable:
         stack = [np.ascontiguousarray(np.stack([f[i] for f in flanks])) for i in range(4)]
         has = np.array([coast is not None, drive is not None])
         return cls(stack[0].astype(float), stack[1].astype(float), stack[2].astype(float),
-                   stack[3].astype(np.bool_), np.ascontiguousarray(onset, float), has)
+                   stack[3].astype(np.bool_), np.ascontiguousarray(onset, float), has,
+                   None if grid is None else np.ascontiguousarray(grid, float), int(base))
 
     @property
     def positions(self) -> int:
@@ -84,17 +99,17 @@ class MeshTable:
         from ._law_kernel import law_force
 
         return law_force(float(c), float(delta), self.X, self.Y, self.D, self.kink, self.onset,
-                         self.has)
+                         self.has, self.grid)
 
     def static_deflection(self, c, load):
         """The deflection (mm) at which the law carries ``load`` (N, not 0) at ``c``."""
         from scipy.optimize import brentq
 
+        from ._law_kernel import cell
+
         s = 1 if load > 0 else 0
-        u = (c % 1.0) * self.positions
-        i = int(np.floor(u)) % self.positions
-        w = u - np.floor(u)
-        near = float((1 - w) * self.onset[i, s] + w * self.onset[(i + 1) % self.positions, s])
+        i0, i1, w = cell(float(c), self.grid)
+        near = float((1 - w) * self.onset[i0, s] + w * self.onset[i1, s])
         step = (1.0 if s else -1.0) * float(np.ptp(self.X[s]) + 1e-3)
         far = near + step
         for _ in range(60):  # the straight extension past the table: widen until it holds
@@ -106,9 +121,9 @@ class MeshTable:
                       xtol=1e-15, rtol=1e-14)
 
     def mean_stiffness(self, load):
-        """The mean over the table's positions of the local stiffness dF/ddelta (N/mm) at the
-        static state carrying ``load`` (N)."""
-        c = np.arange(self.positions) / self.positions
+        """The mean over the table's equally spaced positions of the local stiffness
+        dF/ddelta (N/mm) at the static state carrying ``load`` (N)."""
+        c = np.arange(self.base) / self.base
         return float(np.mean([self.force(x, self.static_deflection(x, load))[1] for x in c]))
 
 
@@ -184,7 +199,8 @@ class LawCycleMap(CycleMap):
         Phi = np.zeros((2, 2))
         y = np.asarray(y0, float) * self.r
         end, failed = law_cycle(y, self.pitch / speed, self.steps, self.mass, self.damping,
-                                self.load, t.X, t.Y, t.D, t.kink, t.onset, t.has, monodromy,
+                                self.load, t.X, t.Y, t.D, t.kink, t.onset, t.has, t.grid,
+                                monodromy,
                                 Phi, te, ft, NEWTON_TOL * self.r, STEP_ITER)
         return end / self.r, te, ft, (Phi if monodromy else None), failed
 
