@@ -27,6 +27,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from ..errors import InputError
+from .meshlaw_grid import tabulate
 
 ONSET = 1e-3  # the contact's onset: the deflection at this fraction of a flank's smallest load
 
@@ -250,6 +251,26 @@ def piecewise_slopes(x, y, change):
     return k
 
 
+def pchip_slopes(x, y):
+    """The slopes at the knots of scipy's ``PchipInterpolator`` through each row of
+    (x (N, K) ascending, y (K,)), K >= 3, all rows at once (its ``_find_derivatives``:
+    the weighted harmonic mean of the secants inside, its three-point formula at the
+    ends)."""
+    h = np.diff(x, axis=1)
+    m = np.diff(y) / h
+    w1, w2 = 2 * h[:, 1:] + h[:, :-1], h[:, 1:] + 2 * h[:, :-1]
+    flat = (np.sign(m[:, 1:]) != np.sign(m[:, :-1])) | (m[:, 1:] == 0) | (m[:, :-1] == 0)
+    inner = np.where(flat, 0.0, (w1 + w2) / (w1 / m[:, :-1] + w2 / m[:, 1:]))
+
+    def edge(h0, h1, m0, m1):
+        d = ((2 * h0 + h1) * m0 - h0 * m1) / (h0 + h1)
+        d = np.where(np.sign(d) != np.sign(m0), 0.0, d)
+        return np.where((np.sign(m0) != np.sign(m1)) & (np.abs(d) > 3 * np.abs(m0)), 3 * m0, d)
+
+    return np.column_stack([edge(h[:, 0], h[:, 1], m[:, 0], m[:, 1]), inner,
+                            edge(h[:, -1], h[:, -2], m[:, -1], m[:, -2])])
+
+
 def mesh_law(case, torques, positions=64, solver="ltca", option="torques") -> MeshLaw:
     """The mesh law of ``case`` from its loaded TE at ``positions`` points of the mesh cycle at
     each of ``torques`` (N mm, on the driven gear; negative ones on the back flanks), by the
@@ -264,17 +285,16 @@ def mesh_law(case, torques, positions=64, solver="ltca", option="torques") -> Me
         deflection that does not grow with the load (a stiffness not positive) at a position.
     """
     t = _check_torques(np.asarray(torques, float), float(case.load.torque), option)
-    curve, model = _solver(case, solver, positions)
-    runs = [curve(model, float(x)) for x in t]
-    grid = _grid(curve, model, t, runs)
-    if grid.size > positions:
-        runs = [curve(model, float(x), grid) for x in t]
-    onsets = {sign: curve(model, sign * ONSET * _smallest(t, sign), grid) for sign in (-1, 1)
+    at, model = _solver(case, solver, positions)
+    pair = model.mesh_pair
+    rb2, jbn = pair.gear.base_radius, 1e3 * pair.normal_backlash
+    solves = [at(float(x)) for x in t]
+    runs = tabulate(solves, [solve() for solve in solves], jbn)
+    grid = runs[0].cycle_ratio
+    onsets = {sign: at(sign * ONSET * _smallest(t, sign))(grid) for sign in (-1, 1)
               if np.any(np.sign(t) == sign)}
     c = runs[0].cycle_ratio
     te = np.column_stack([r.ste_um for r in runs])
-    pair = model.mesh_pair
-    rb2, jbn = pair.gear.base_radius, 1e3 * pair.normal_backlash
     onset = np.column_stack([onsets[s].ste_um if s in onsets else np.full(c.size, -jbn)
                              for s in (-1, 1)])
     # each torque's contacts against those of the next lighter load on its flank
@@ -297,45 +317,6 @@ def mesh_law(case, torques, positions=64, solver="ltca", option="torques") -> Me
     return replace(law, stiffness=k, onset_stiffness=k0)
 
 
-CHANGE_TOL = 1e-5  # of the cycle: how closely a change of the contacts is located
-
-
-def _grid(curve, model, t, runs):
-    """The equally spaced positions and, where a torque's contacts change between two of
-    them (a pair comes in or leaves: its STE has a kink there, as steep as 40 um a cycle
-    on the reference pair), the two ends of that change located by bisection to
-    ``CHANGE_TOL``: the law, linear in c between positions, then follows the kink (one
-    interpolated cell across it erred by 1 % of the STE at 64 or 128 positions)."""
-    c = runs[0].cycle_ratio
-    extra = []
-    for x, run in zip(t, runs, strict=True):
-        k = _signature(run)
-        cells = np.flatnonzero(np.any(k != np.roll(k, -1, axis=0), axis=1))
-        if not cells.size:
-            continue
-        lo, hi = c[cells], np.where(cells + 1 < c.size, c[(cells + 1) % c.size], 1.0)
-        ref = k[cells]
-        while np.max(hi - lo) > CHANGE_TOL:
-            mid = 0.5 * (lo + hi)
-            same = np.all(_signature(curve(model, float(x), mid)) == ref, axis=1)
-            lo, hi = np.where(same, mid, lo), np.where(same, hi, mid)
-        extra += [lo, np.mod(hi, 1.0)]
-    if not extra:
-        return c
-    g = np.unique(np.concatenate([c, *extra]))
-    keep = np.r_[True, np.diff(g) > 0.1 * CHANGE_TOL]  # a change at a position: once
-    return g[keep | np.isin(g, c)]
-
-
-def _signature(s):
-    """How many pairs touch at each position, how (the sum of their contacts' kinds) and how
-    many on their back flanks, (P, 3): unlike ``_contacts`` the same for any window of
-    pairs a solve takes."""
-    on = s.force > 0
-    return np.column_stack([on.sum(1), np.where(on, s.kind, 0).sum(1),
-                            (s.back_force > 0).sum(1)])
-
-
 def _contacts(s):
     """Which pairs touch at each position, and how (flank, tip corner; back flank), (P, 2 nk)."""
     return np.hstack([np.where(s.force > 0, s.kind, 0), (s.back_force > 0).astype(int)])
@@ -347,7 +328,9 @@ def _smallest(t, sign):
 
 
 def _solver(case, solver, positions):
-    """(curve(model, torque) -> SteResult, the model) of ``solver``."""
+    """(at(torque) -> solve(cycle=None) -> SteResult, the model) of ``solver``: ``at`` makes
+    the torque's model once (a model's checks cost a solve's time), ``solve`` runs it at the
+    cycle ratios ``cycle`` or the equally spaced ``positions``."""
     from ..case.build import build_model
 
     model = build_model(case)
@@ -355,14 +338,23 @@ def _solver(case, solver, positions):
         from ..case.build import ltca_model
         from ..ltca import ltca_ste
 
-        return (lambda m, x, c=None: ltca_ste(replace(m, torque=x), positions, cycle=c)), \
-            ltca_model(case, model)
+        model = ltca_model(case, model)
+
+        def at(x):
+            m = replace(model, torque=x)
+            return lambda c=None: ltca_ste(m, positions, cycle=c)
+
+        return at, model
     if solver == "static":
         from ..model import static_ste
 
         xtol, most = case.solver.xtol, case.solver.max_iter
-        return (lambda m, x, c=None: static_ste(replace(m, torque=x), positions, xtol, most,
-                                                cycle=c)), model
+
+        def at(x):
+            m = replace(model, torque=x)
+            return lambda c=None: static_ste(m, positions, xtol, most, cycle=c)
+
+        return at, model
     raise InputError("solver", f"must be ltca or static, got {solver!r}")
 
 
@@ -411,12 +403,14 @@ def _table_stiffness(law, option):
         if not np.any(np.sign(law.torque) == sign):
             continue
         X, Y, kinks, cols = _points(law, sign)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            smooth = pchip_slopes(X, Y)  # the rows without a kink, at once
         for p, row in enumerate(X):
             bad = np.flatnonzero(np.diff(row) <= 0)
             if bad.size:
                 _refuse(law, p, sign, option, f"its deflection does not grow with the load "
                         f"({row[bad[0]]:.6g} to {row[bad[0] + 1]:.6g} um)")
-            slopes = piecewise_slopes(row, Y, kinks[p])
+            slopes = piecewise_slopes(row, Y, kinks[p]) if kinks[p].any() else smooth[p]
             k[p, cols] = slopes[1:] if sign > 0 else slopes[:-1]
             k0[p, 1 if sign > 0 else 0] = slopes[0] if sign > 0 else slopes[-1]
             if not np.all(k[p, cols] > 0):
