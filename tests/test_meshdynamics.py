@@ -6,6 +6,7 @@ resonance is scipy's integration of the same equation, and the command writes th
 sweep's files and refuses what it cannot run. On a coarse law of test_ltca.py's small pair."""
 
 import csv
+import re
 
 import numpy as np
 import pytest
@@ -52,8 +53,9 @@ def test_the_kernel_evaluates_the_law_as_meshlaw(dyn):
     rng = np.random.default_rng(1)
     lo, hi = law.deflection_um.min() - 5, law.deflection_um.max() + 5
     c, d = rng.uniform(-1, 2, 3000), rng.uniform(lo, hi, 3000)
-    c[:POSITIONS] = law.cycle_ratio  # just inside each position's drive contact
-    d[:POSITIONS] = law.onset_um[:, 1] + 1e-4
+    n = law.cycle_ratio.size  # the table's positions: the 16 and where the contacts change
+    c[:n] = law.cycle_ratio  # just inside each position's drive contact
+    d[:n] = law.onset_um[:, 1] + 1e-4
     got = np.array([table.force(ci, 1e-3 * di) for ci, di in zip(c, d, strict=True)])
     assert got[:, 0] == pytest.approx(law.force(c, d), rel=1e-10, abs=1e-9)
     assert 1e-3 * got[:, 1] == pytest.approx(law.stiffness_at(c, d), rel=1e-10, abs=1e-9)
@@ -161,7 +163,8 @@ def test_the_sweep_command_on_the_mesh_law(config, tmp_path):
     r = _run(["sweep", str(config), "--mesh", "ltca", "--speeds", "600,900,1200", "--out",
               str(out), "--quiet"])
     assert r.exit_code == 0, r.output
-    assert "mesh law (ltca, 16 positions x 22 torques)" in r.output
+    assert re.search(r"mesh law \(ltca, 16 positions \+ \d+ where the contacts change or "
+                     r"the STE curves, x 22 torques\)", r.output), r.output
     rows = list(csv.DictReader((out / "sweep.csv").open()))
     assert list(rows[0])[:6] == ["speed_rad_s", "mesh_frequency_rad_s", "branch", "stable",
                                  "converged", "dte_pp_um"]

@@ -38,12 +38,12 @@ def case(config):
 
 @pytest.fixture(scope="module")
 def ltca(case):
-    """ltca_ste at torque T, straight from the solver (64 positions)."""
+    """ltca_ste at torque T, straight from the solver (64 positions, or at cycle ratios c)."""
     from fuzzygear.case import ltca_model
     from fuzzygear.ltca import ltca_ste
 
     model = ltca_model(case)
-    return lambda t: ltca_ste(replace(model, torque=float(t)), 64)
+    return lambda t, c=None: ltca_ste(replace(model, torque=float(t)), 64, cycle=c)
 
 
 @pytest.fixture(scope="module")
@@ -58,11 +58,15 @@ def law(case):
 
 def test_the_law_carries_the_case_s_load_at_the_ltca_s_ste(law, ltca):
     """F(c, STE(c, T)) = T / rb2 at every position, on both flanks (T a torque of the table:
-    the law passes through its points), and the local stiffness there is the table's."""
+    the law passes through its points), and the local stiffness there is the table's. The
+    table's positions are the 64 equally spaced ones and others between them."""
+    c = law.cycle_ratio
+    assert np.all(np.diff(c) > 0) and c[0] == 0 and c[-1] < 1 and law.positions == 64
+    assert np.all(np.isin(np.arange(64) / 64, c)) and c.size > 64
     for t in (TORQUE, -TORQUE):
-        s = ltca(t)
-        f = law.force(law.cycle_ratio, s.ste_um)
-        assert f == pytest.approx(np.full(64, t / law.base_radius), rel=1e-6)
+        s = ltca(t, c)
+        f = law.force(c, s.ste_um)
+        assert f == pytest.approx(np.full(c.size, t / law.base_radius), rel=1e-6)
         j = int(np.flatnonzero(np.isclose(law.torque, t))[0])
         k = law.stiffness_at(law.cycle_ratio, s.ste_um)
         assert k == pytest.approx(law.stiffness[:, j], rel=1e-6)
@@ -81,7 +85,7 @@ def test_the_law_is_scipy_s_monotone_cubic_where_no_pair_comes_in(law):
 
     drive = law.torque > 0
     smooth = ~law.contact_change[:, drive].any(axis=1)
-    assert 40 < smooth.sum() < 64
+    assert 0.6 * smooth.size < smooth.sum() < smooth.size
     for p in np.flatnonzero(smooth)[::7]:
         x = np.concatenate([[law.onset_um[p, 1]], law.deflection_um[p, drive]])
         y = np.concatenate([[0.0], law.force_N[drive]])
@@ -104,13 +108,14 @@ def _errors(case, ltca, knots, t):
     from fuzzygear.analysis.meshlaw import mesh_law
 
     law = mesh_law(case, knots)
-    s = ltca(t)
-    d = law.deflection(law.cycle_ratio, t / law.base_radius)
+    c = law.cycle_ratio
+    s = ltca(t, c)
+    d = law.deflection(c, t / law.base_radius)
     err = 100 * np.abs(d - s.ste_um) / s.ste_um
     j = int(np.searchsorted(knots, t))
-    same = np.ones(64, bool)
+    same = np.ones(c.size, bool)
     for x in knots[max(j - 2, 0):j + 2]:
-        same &= np.all(_contacts(ltca(x)) == _contacts(s), axis=1)
+        same &= np.all(_contacts(ltca(x, c)) == _contacts(s), axis=1)
     return err, same
 
 
@@ -151,8 +156,9 @@ def test_no_force_across_the_backlash(law, case):
 
     jbn = 1e3 * build_model(case).pair.normal_backlash
     assert law.backlash_um == pytest.approx(jbn, rel=1e-12) and 40 < jbn < 50
-    assert law.onset_um[:, 1] == pytest.approx(np.zeros(64), abs=0.002)
-    assert law.onset_um[:, 0] == pytest.approx(np.full(64, -jbn), abs=0.002)
+    n = law.cycle_ratio.size
+    assert law.onset_um[:, 1] == pytest.approx(np.zeros(n), abs=0.002)
+    assert law.onset_um[:, 0] == pytest.approx(np.full(n, -jbn), abs=0.002)
     c = np.linspace(-1, 2, 301)[:, None]
     gap = np.linspace(-jbn + 0.003, -0.003, 97)[None, :]
     assert np.all(law.force(c, gap) == 0.0) and np.all(law.stiffness_at(c, gap) == 0.0)
@@ -173,10 +179,11 @@ def test_the_static_law_from_muboco_pr(case):
     assert np.abs(static_ste(replace(model, torque=0.0), 64).ste_um).max() < 1e-9
     t = np.linspace(1e4, 5e4, 5)
     law = mesh_law(case, np.concatenate([-t, t]), solver="static")
-    s = static_ste(model, 64)
-    assert law.force(law.cycle_ratio, s.ste_um) == pytest.approx(
-        np.full(64, TORQUE / law.base_radius), rel=1e-6)
-    assert law.onset_um[:, 0] == pytest.approx(np.full(64, -law.backlash_um), abs=0.002)
+    c = law.cycle_ratio
+    s = static_ste(model, 64, cycle=c)
+    assert law.force(c, s.ste_um) == pytest.approx(
+        np.full(c.size, TORQUE / law.base_radius), rel=1e-6)
+    assert law.onset_um[:, 0] == pytest.approx(np.full(c.size, -law.backlash_um), abs=0.002)
 
 
 def test_a_table_whose_stiffness_is_not_positive_is_refused(law):
@@ -185,15 +192,16 @@ def test_a_table_whose_stiffness_is_not_positive_is_refused(law):
     from fuzzygear.analysis.meshlaw import _table_stiffness
     from fuzzygear.errors import InputError
 
+    p = int(np.flatnonzero(law.cycle_ratio == 17 / 64)[0])  # 0.265625
     bent = law.deflection_um.copy()
     j = int(np.flatnonzero(law.torque > 0)[4])
-    bent[17, j] = bent[17, j - 1] - 0.01
+    bent[p, j] = bent[p, j - 1] - 0.01
     with pytest.raises(InputError, match=r"^torques: the drive flank's law at cycle ratio "
                        r"0\.265625 is not monotone: its deflection does not grow"):
         _table_stiffness(replace(law, deflection_um=bent), "torques")
     # growing, but so little past the last point that the cubic's end slope is 0
     bent = law.deflection_um.copy()
-    bent[17, -1] += 50.0
+    bent[p, -1] += 50.0
     with pytest.raises(InputError, match=r"^torques: the drive flank's law at cycle ratio "
                        r"0\.265625 is not monotone: its stiffness at 60000 N mm is 0 N/um"):
         _table_stiffness(replace(law, deflection_um=bent), "torques")
@@ -212,14 +220,17 @@ def test_the_command_writes_what_the_function_computes(config, case, tmp_path):
     t = np.linspace(1e4, 5e4, 5)
     law = mesh_law(case, np.concatenate([-t, t]), 32)
     rows = list(csv.DictReader((out / "mesh_law.csv").open()))
-    assert len(rows) == 32 * 10
+    n = law.cycle_ratio.size
+    assert len(rows) == n * 10 and n > 32
     col = {k: np.array([r[k] for r in rows]) for k in rows[0]}
-    assert col["torque_Nmm"].astype(float) == pytest.approx(np.tile(law.torque, 32))
-    assert col["cycle_ratio"].astype(float) == pytest.approx(np.repeat(law.cycle_ratio, 10))
+    assert col["torque_Nmm"].astype(float) == pytest.approx(np.tile(law.torque, n))
+    # the table's own positions, to 1e-10 (a change located within 1e-5 of the cycle)
+    assert col["cycle_ratio"].astype(float) == pytest.approx(np.repeat(law.cycle_ratio, 10),
+                                                             rel=1e-9, abs=1e-12)
     for name, table in (("deflection_um", law.deflection_um), ("te_um", law.te_um),
                         ("stiffness_N_per_um", law.stiffness)):
         assert col[name].astype(float) == pytest.approx(table.ravel(), rel=1e-9)
-    assert col["force_N"].astype(float) == pytest.approx(np.tile(law.force_N, 32), rel=1e-9)
+    assert col["force_N"].astype(float) == pytest.approx(np.tile(law.force_N, n), rel=1e-9)
     assert list(col["flank"][:10]) == ["coast"] * 5 + ["drive"] * 5
     import xarray as xr
 
@@ -229,6 +240,9 @@ def test_the_command_writes_what_the_function_computes(config, case, tmp_path):
         assert ds["stiffness"].attrs["units"] == "N/um"
         assert ds["torque"].attrs["units"] == "N mm"
         assert ds["stiffness"].values == pytest.approx(law.stiffness, rel=1e-12)
+        assert ds["cycle_ratio"].values == pytest.approx(law.cycle_ratio, rel=1e-15)
+        assert ds["cycle_ratio"].attrs["units"] == "1"
+        assert ds.attrs["equally_spaced_positions"] == 32
     assert (out / "mesh_law.png").stat().st_size > 10_000
     k = case_stiffness(law)
     assert (f"mean {k.mean():.6g} N/µm, {k.min():.6g} to {k.max():.6g} N/µm over the cycle"
@@ -240,9 +254,14 @@ def test_the_command_writes_what_the_function_computes(config, case, tmp_path):
                "--out", tmp_path / "drive")
     assert r.exit_code == 0, r.output
     drive = list(csv.DictReader((tmp_path / "drive" / "mesh_law.csv").open()))
-    assert [r["flank"] for r in drive] == ["drive"] * 160
-    assert np.array([float(r["deflection_um"]) for r in drive]) == pytest.approx(
-        law.deflection_um[:, 5:].ravel(), rel=1e-9)
+    assert {r["flank"] for r in drive} == {"drive"} and len(drive) % 5 == 0
+    # at the 32 equally spaced positions (both tables have them; the others are each
+    # table's own contacts' changes) the drive flank's deflections are the two flanks' law's
+    at = {(float(r["cycle_ratio"]), float(r["torque_Nmm"])): float(r["deflection_um"])
+          for r in drive}
+    ours = [at[(j / 32, x)] for j in range(32) for x in t]
+    rows32 = np.isin(law.cycle_ratio, np.arange(32) / 32)
+    assert ours == pytest.approx(law.deflection_um[rows32, 5:].ravel(), rel=1e-9)
 
 
 @pytest.mark.parametrize("torques, words", [

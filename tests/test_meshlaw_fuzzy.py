@@ -207,11 +207,12 @@ def test_a_bad_table_s_negative_stiffness_is_refused_through_the_command(folder,
 
     real = ltca.ltca_ste
 
-    def bent(model, positions=64):
-        res = real(model, positions)
-        if abs(model.torque - 4e4) < 1:  # below the 3e4 point's TE at position 3
+    def bent(model, positions=64, cycle=None):
+        res = real(model, positions, cycle=cycle)
+        at = res.cycle_ratio == 3 / 16  # position 3 of 16, wherever it is in the solve
+        if abs(model.torque - 4e4) < 1 and at.any():  # below the 3e4 point's TE there
             te = res.te.copy()  # mm
-            te[3] = real(replace(model, torque=2e4), positions).te[3]
+            te[at] = real(replace(model, torque=2e4), positions, cycle=res.cycle_ratio[at]).te
             res = replace(res, te=te)
         return res
 

@@ -50,6 +50,13 @@ def _law_stiffness(law, theta, torque, teeth=24):
     return 1e6 * law.stiffness_at(c, law.deflection(c, torque / law.base_radius))
 
 
+def _table_mean(law, j):
+    """The mean over the cycle of the table's stiffness at torque j (N/um), linear between
+    the table's positions (periodic): the trapezoid rule on them."""
+    return np.trapezoid(np.r_[law.stiffness[:, j], law.stiffness[0, j]],
+                        np.r_[law.cycle_ratio, 1.0])
+
+
 def test_ross_sees_the_law_s_stiffness_at_every_angle(case, law, rotor):
     """ROSS's own ``Mesh.interpolate_stiffness`` at 3000 angles over three mesh periods is the
     law's stiffness there (N/um times 1e6): to 1e-9 at the case's torque (a torque of the
@@ -64,9 +71,10 @@ def test_ross_sees_the_law_s_stiffness_at_every_angle(case, law, rotor):
     between = ross_multirotor(case, law, torque=3.7e4)
     k = between.mesh.interpolate_stiffness(theta)
     assert k == pytest.approx(_law_stiffness(law, theta, 3.7e4), rel=1.01e-6)
-    # its modal stiffness is the curve's mean: the table's at a tabulated torque
+    # its modal stiffness is the curve's mean: the table's at a tabulated torque (the law
+    # linear between its positions, which are not equally spaced: the trapezoid rule on them)
     j = int(np.flatnonzero(law.torque == TORQUE)[0])
-    assert rotor.mesh.stiffness == pytest.approx(1e6 * law.stiffness[:, j].mean(), rel=1e-9)
+    assert rotor.mesh.stiffness == pytest.approx(1e6 * _table_mean(law, j), rel=1e-9)
 
 
 def test_ross_stiffness_matrix_takes_it_along_the_line_of_action(case, rotor):
@@ -117,7 +125,7 @@ def test_opentorsion_first_frequency_is_the_two_inertia_closed_form(case, law):
 
     model = build_model(case)
     j = int(np.flatnonzero(law.torque == TORQUE)[0])
-    k = 1e6 * law.stiffness[:, j].mean()  # N/m
+    k = 1e6 * _table_mean(law, j)  # N/m
     rb1, rb2 = (1e-3 * g.base_radius for g in (model.pair.pinion, model.pair.gear))
     rigid = replace(model, body=None)  # the gear whole: its rim and hub turning together
     inertia = 1e-3 * build_system(rigid, dynamic_settings(case), 0.0, 1.0).mass[0, 0]
@@ -216,7 +224,7 @@ def test_the_driving_gear_is_the_case_s_driver_on_an_unequal_pair(tmp_path):
     j_driver = 1e-3 * build_system(replace(model, driver="pinion"), s, 0.0, 1.0).mass[0, 0]
     rb_gear, rb_pinion = (1e-3 * g.base_radius for g in (model.pair.gear, model.pair.pinion))
     j = int(np.flatnonzero(law.torque == TORQUE)[0])
-    kt = 1e6 * law.stiffness[:, j].mean() * rb_gear**2
+    kt = 1e6 * _table_mean(law, j) * rb_gear**2
     r = rb_pinion / rb_gear
     assert r == pytest.approx(20 / 31, rel=1e-12)
     pair = opentorsion_pair(case, law)

@@ -114,8 +114,10 @@ def describe(dyn: LawDynamics) -> str:
     """One line on the model: the law's size and solver, k_mean, m_e, the damping."""
     cm, law = dyn.cycle_map, dyn.law
     k = cm.table.mean_stiffness(cm.load)
-    return (f"mesh law ({law.solver}, {law.cycle_ratio.size} positions x {law.torque.size} "
-            f"torques): mean local stiffness {1e-3 * k:.5g} N/µm at the static state, m_e = "
+    extra = law.cycle_ratio.size - law.positions
+    return (f"mesh law ({law.solver}, {law.positions} positions + {extra} where the contacts "
+            f"change or the STE curves, x {law.torque.size} torques): mean local stiffness "
+            f"{1e-3 * k:.5g} N/µm at the static state, m_e = "
             f"{cm.mass:.5g} t, sqrt(k/m_e) = {cm.natural_frequency:.5g} rad/s; mesh damping "
             f"c_m = {cm.damping:.4g} N s/mm, {100 * dyn.ratio:.3g} % of critical "
             f"({dyn.ratio_source})")

@@ -29,6 +29,7 @@ import numpy as np
 from ..errors import InputError
 from .meshlaw_grid import tabulate
 
+EDGE = 1e-9  # model._law_kernel.EDGE (not imported here: numba)
 ONSET = 1e-3  # the contact's onset: the deflection at this fraction of a flank's smallest load
 
 
@@ -217,7 +218,8 @@ def hermite(x, y, k, q, derivative=False, kink=None):
     if kink is not None:
         with np.errstate(divide="ignore", invalid="ignore"):
             cross = (y1 - y0 + d0 * x0 - d1 * x1) / (d0 - d1)
-        two = kink[r, i] & (cross > x0) & (cross < x1)
+        # tangents crossing at an end (a slope that is the secant): the cubic, in the kernel too
+        two = kink[r, i] & (cross > x0 + EDGE * h) & (cross < x1 - EDGE * h)
         left = q < cross
         if derivative:
             line = np.where(left, d0, d1)

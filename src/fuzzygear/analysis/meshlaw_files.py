@@ -21,7 +21,7 @@ def write_mesh_csv(law: MeshLaw, path):
         flank = law.flank
         for p, c in enumerate(law.cycle_ratio):
             for j, t in enumerate(law.torque):
-                w.writerow([f"{c:.6f}", f"{t:.10g}", flank[j], f"{law.te_um[p, j]:.10g}",
+                w.writerow([f"{c:.10g}", f"{t:.10g}", flank[j], f"{law.te_um[p, j]:.10g}",
                             f"{law.deflection_um[p, j]:.10g}", f"{law.force_N[j]:.10g}",
                             f"{law.stiffness[p, j]:.10g}"])
     return path
@@ -50,12 +50,15 @@ def mesh_dataset(law: MeshLaw):
          "onset": (("cycle_ratio", "side"), law.onset_um, {
              "units": "um", "long_name": "deflection where each flank's contact begins "
              "(force 0 between)"})},
-        coords={"cycle_ratio": ("cycle_ratio", law.cycle_ratio, {"units": "1"}),
+        coords={"cycle_ratio": ("cycle_ratio", law.cycle_ratio, {
+                    "units": "1", "long_name": "mesh cycle ratio: j / equally_spaced_positions "
+                    "and where the contacts change or the STE curves (not equally spaced)"}),
                 "torque": ("torque", law.torque, {"units": "N mm"}),
                 "side": ("side", ["coast", "drive"])},
         attrs={"title": "fuzzygear mesh law F(cycle_ratio, deflection)", "solver": law.solver,
                "units": "mm, N inside; tables in N, um", "normal_backlash_um": law.backlash_um,
-               "base_radius_driven_mm": law.base_radius, "case_torque_Nmm": law.case_torque})
+               "base_radius_driven_mm": law.base_radius, "case_torque_Nmm": law.case_torque,
+               "equally_spaced_positions": int(law.positions)})
 
 
 def write_mesh_dataset(law: MeshLaw, path):

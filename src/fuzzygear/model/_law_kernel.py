@@ -17,6 +17,8 @@ flanks' onsets.
 import numpy as np
 from numba import njit
 
+EDGE = 1e-9  # of an interval: tangents crossing closer to its end than this are the cubic's
+
 
 @njit(cache=True)
 def _hermite(x, y, k, kink, q):
@@ -36,7 +38,7 @@ def _hermite(x, y, k, kink, q):
     d0, d1 = min(max(k[i], 0.0), 3.0 * m), min(max(k[i + 1], 0.0), 3.0 * m)
     if kink[i] and d0 != d1:
         cross = (y1 - y0 + d0 * x0 - d1 * x1) / (d0 - d1)
-        if x0 < cross < x1:
+        if x0 + EDGE * h < cross < x1 - EDGE * h:  # not at an end, where rounding decides
             if q < cross:
                 return y0 + d0 * (q - x0), d0
             return y1 + d1 * (q - x1), d1
