@@ -6,6 +6,8 @@
    coefficients cached, through the API (``analysis.meshlaw.mesh_law``): the median over
    ``--repeat`` tables, for the reference pair (``validation/cases/ref.toml``; issue target
    1 s).
+0. The interpolation error: the law at the case's load (10 torques, 20,000 to 200,000 N mm)
+   against the LTCA at the quarter points of every cell of its positions, 32, 64, 128.
 2. A new pair's first table, coefficients included, in a fresh process with an empty cache
    (``validation/cases/z25_47_relief.toml``: two gears of their own), wall time.
 """
@@ -43,6 +45,25 @@ def _torques(case):
     return np.concatenate([-t, t])
 
 
+def interpolation_error():
+    import numpy as np
+
+    from fuzzygear.analysis.meshlaw import mesh_law
+    from fuzzygear.case import load_case, ltca_model
+    from fuzzygear.ltca import ltca_ste
+
+    case = load_case(CASES / "ref.toml")
+    model = ltca_model(case)
+    for n in (32, 64, 128):
+        law = mesh_law(case, np.linspace(2e4, 2e5, 10), n)
+        g = np.r_[law.cycle_ratio, 1.0]
+        q = (g[:-1, None] + np.diff(g)[:, None] * np.array([0.25, 0.5, 0.75])).ravel()
+        s = ltca_ste(model, cycle=q).ste_um
+        err = 100 * np.abs(law.deflection(q, case.load.torque / law.base_radius) - s) / s
+        print(f"0. ref: {n} positions ({law.cycle_ratio.size} in the table): the law against "
+              f"the LTCA between them, max {err.max():.3f} %, mean {err.mean():.4f} %")
+
+
 def cached_table(repeat):
     import numpy as np
 
@@ -78,6 +99,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=10)
     args = ap.parse_args()
+    interpolation_error()
     cached_table(args.repeat)
     first_table()
 
