@@ -40,7 +40,8 @@ class MeshLaw:
     Attributes
     ----------
     cycle_ratio : ndarray (P,)
-        Mesh cycle ratios of the table, j / P.
+        Mesh cycle ratios of the table, ascending in [0, 1): the equally spaced j / positions
+        and, between them, where the contacts change or the STE curves (``meshlaw_grid``).
     torque : ndarray (T,)
         Torques on the driven gear, N mm, ascending: the coast flank's (negative) first.
     deflection_um : ndarray (P, T)
@@ -86,7 +87,7 @@ class MeshLaw:
     base_radius: float
     case_torque: float
     solver: str
-    positions: int = 0  # the equally spaced positions j / positions among cycle_ratio
+    positions: int = 0  # the equally spaced positions j / positions among cycle_ratio (0: P)
 
     def __post_init__(self):
         if not self.positions:
