@@ -27,7 +27,9 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from ..errors import InputError
+from .meshlaw_grid import tabulate
 
+EDGE = 1e-9  # model._law_kernel.EDGE (not imported here: numba)
 ONSET = 1e-3  # the contact's onset: the deflection at this fraction of a flank's smallest load
 
 
@@ -38,7 +40,8 @@ class MeshLaw:
     Attributes
     ----------
     cycle_ratio : ndarray (P,)
-        Mesh cycle ratios of the table, j / P.
+        Mesh cycle ratios of the table, ascending in [0, 1): the equally spaced j / positions
+        and, between them, where the contacts change or the STE curves (``meshlaw_grid``).
     torque : ndarray (T,)
         Torques on the driven gear, N mm, ascending: the coast flank's (negative) first.
     deflection_um : ndarray (P, T)
@@ -84,6 +87,11 @@ class MeshLaw:
     base_radius: float
     case_torque: float
     solver: str
+    positions: int = 0  # the equally spaced positions j / positions among cycle_ratio (0: P)
+
+    def __post_init__(self):
+        if not self.positions:
+            object.__setattr__(self, "positions", int(self.cycle_ratio.size))
 
     @property
     def flank(self) -> np.ndarray:
@@ -136,7 +144,7 @@ class MeshLaw:
             return 1e-3 * X, Y, 1e3 * D, kink
 
         return MeshTable.from_flanks(mm(self._knots(-1)), mm(self._knots(1)),
-                                     1e-3 * self.onset_um)
+                                     1e-3 * self.onset_um, self.cycle_ratio, self.positions)
 
     def _onset(self, c):
         """The coast and drive onsets (um) at ``c``, interpolated like the table."""
@@ -145,10 +153,16 @@ class MeshLaw:
         return (1 - w) * o[i0, 0] + w * o[i1, 0], (1 - w) * o[i0, 1] + w * o[i1, 1]
 
     def _cell(self, c):
-        n = self.cycle_ratio.size
-        u = np.mod(np.asarray(c, float), 1.0) * n
-        i0 = np.floor(u).astype(int) % n
-        return i0, (i0 + 1) % n, u - np.floor(u)
+        """(i0, i1, w): the positions either side of each of ``c`` (periodic) and its
+        fraction of the way from the first (``model._law_kernel.cell``'s, for arrays)."""
+        g = self.cycle_ratio
+        n = g.size
+        u = np.mod(np.asarray(c, float), 1.0)
+        i1 = np.searchsorted(g, u, side="right")
+        i0 = i1 - 1
+        c0 = np.where(i0 >= 0, g[i0 % n], g[-1] - 1.0)
+        c1 = np.where(i1 < n, g[i1 % n], g[0] + 1.0)
+        return i0 % n, i1 % n, (u - c0) / (c1 - c0)
 
     def _knots(self, sign):
         """(X (P, K) deflections ascending, Y (K,) forces ascending, D (P, K) their
@@ -205,7 +219,8 @@ def hermite(x, y, k, q, derivative=False, kink=None):
     if kink is not None:
         with np.errstate(divide="ignore", invalid="ignore"):
             cross = (y1 - y0 + d0 * x0 - d1 * x1) / (d0 - d1)
-        two = kink[r, i] & (cross > x0) & (cross < x1)
+        # tangents crossing at an end (a slope that is the secant): the cubic, in the kernel too
+        two = kink[r, i] & (cross > x0 + EDGE * h) & (cross < x1 - EDGE * h)
         left = q < cross
         if derivative:
             line = np.where(left, d0, d1)
@@ -239,6 +254,26 @@ def piecewise_slopes(x, y, change):
     return k
 
 
+def pchip_slopes(x, y):
+    """The slopes at the knots of scipy's ``PchipInterpolator`` through each row of
+    (x (N, K) ascending, y (K,)), K >= 3, all rows at once (its ``_find_derivatives``:
+    the weighted harmonic mean of the secants inside, its three-point formula at the
+    ends)."""
+    h = np.diff(x, axis=1)
+    m = np.diff(y) / h
+    w1, w2 = 2 * h[:, 1:] + h[:, :-1], h[:, 1:] + 2 * h[:, :-1]
+    flat = (np.sign(m[:, 1:]) != np.sign(m[:, :-1])) | (m[:, 1:] == 0) | (m[:, :-1] == 0)
+    inner = np.where(flat, 0.0, (w1 + w2) / (w1 / m[:, :-1] + w2 / m[:, 1:]))
+
+    def edge(h0, h1, m0, m1):
+        d = ((2 * h0 + h1) * m0 - h0 * m1) / (h0 + h1)
+        d = np.where(np.sign(d) != np.sign(m0), 0.0, d)
+        return np.where((np.sign(m0) != np.sign(m1)) & (np.abs(d) > 3 * np.abs(m0)), 3 * m0, d)
+
+    return np.column_stack([edge(h[:, 0], h[:, 1], m[:, 0], m[:, 1]), inner,
+                            edge(h[:, -1], h[:, -2], m[:, -1], m[:, -2])])
+
+
 def mesh_law(case, torques, positions=64, solver="ltca", option="torques") -> MeshLaw:
     """The mesh law of ``case`` from its loaded TE at ``positions`` points of the mesh cycle at
     each of ``torques`` (N mm, on the driven gear; negative ones on the back flanks), by the
@@ -253,14 +288,16 @@ def mesh_law(case, torques, positions=64, solver="ltca", option="torques") -> Me
         deflection that does not grow with the load (a stiffness not positive) at a position.
     """
     t = _check_torques(np.asarray(torques, float), float(case.load.torque), option)
-    curve, model = _solver(case, solver, positions)
-    runs = [curve(model, float(x)) for x in t]
-    onsets = {sign: curve(model, sign * ONSET * _smallest(t, sign)) for sign in (-1, 1)
+    at, model = _solver(case, solver, positions)
+    pair = model.mesh_pair
+    rb2, jbn = pair.gear.base_radius, 1e3 * pair.normal_backlash
+    solves = [at(float(x)) for x in t]
+    runs = tabulate(solves, [solve() for solve in solves], jbn)
+    grid = runs[0].cycle_ratio
+    onsets = {sign: at(sign * ONSET * _smallest(t, sign))(grid) for sign in (-1, 1)
               if np.any(np.sign(t) == sign)}
     c = runs[0].cycle_ratio
     te = np.column_stack([r.ste_um for r in runs])
-    pair = model.mesh_pair
-    rb2, jbn = pair.gear.base_radius, 1e3 * pair.normal_backlash
     onset = np.column_stack([onsets[s].ste_um if s in onsets else np.full(c.size, -jbn)
                              for s in (-1, 1)])
     # each torque's contacts against those of the next lighter load on its flank
@@ -278,7 +315,7 @@ def mesh_law(case, torques, positions=64, solver="ltca", option="torques") -> Me
                   pairs=np.column_stack([r.pairs_in_contact for r in runs]),
                   contact_change=change, onset_um=onset, onset_stiffness=np.zeros_like(onset),
                   backlash_um=jbn, base_radius=rb2, case_torque=float(case.load.torque),
-                  solver=solver)
+                  solver=solver, positions=int(positions))
     k, k0 = _table_stiffness(law, option)
     return replace(law, stiffness=k, onset_stiffness=k0)
 
@@ -294,7 +331,9 @@ def _smallest(t, sign):
 
 
 def _solver(case, solver, positions):
-    """(curve(model, torque) -> SteResult, the model) of ``solver``."""
+    """(at(torque) -> solve(cycle=None) -> SteResult, the model) of ``solver``: ``at`` makes
+    the torque's model once (a model's checks cost a solve's time), ``solve`` runs it at the
+    cycle ratios ``cycle`` or the equally spaced ``positions``."""
     from ..case.build import build_model
 
     model = build_model(case)
@@ -302,12 +341,23 @@ def _solver(case, solver, positions):
         from ..case.build import ltca_model
         from ..ltca import ltca_ste
 
-        return (lambda m, x: ltca_ste(replace(m, torque=x), positions)), ltca_model(case, model)
+        model = ltca_model(case, model)
+
+        def at(x):
+            m = replace(model, torque=x)
+            return lambda c=None: ltca_ste(m, positions, cycle=c)
+
+        return at, model
     if solver == "static":
         from ..model import static_ste
 
         xtol, most = case.solver.xtol, case.solver.max_iter
-        return (lambda m, x: static_ste(replace(m, torque=x), positions, xtol, most)), model
+
+        def at(x):
+            m = replace(model, torque=x)
+            return lambda c=None: static_ste(m, positions, xtol, most, cycle=c)
+
+        return at, model
     raise InputError("solver", f"must be ltca or static, got {solver!r}")
 
 
@@ -356,12 +406,14 @@ def _table_stiffness(law, option):
         if not np.any(np.sign(law.torque) == sign):
             continue
         X, Y, kinks, cols = _points(law, sign)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            smooth = pchip_slopes(X, Y)  # the rows without a kink, at once
         for p, row in enumerate(X):
             bad = np.flatnonzero(np.diff(row) <= 0)
             if bad.size:
                 _refuse(law, p, sign, option, f"its deflection does not grow with the load "
                         f"({row[bad[0]]:.6g} to {row[bad[0] + 1]:.6g} um)")
-            slopes = piecewise_slopes(row, Y, kinks[p])
+            slopes = piecewise_slopes(row, Y, kinks[p]) if kinks[p].any() else smooth[p]
             k[p, cols] = slopes[1:] if sign > 0 else slopes[:-1]
             k0[p, 1 if sign > 0 else 0] = slopes[0] if sign > 0 else slopes[-1]
             if not np.all(k[p, cols] > 0):
@@ -378,6 +430,8 @@ def _refuse(law, p, sign, option, what):
 
 
 def case_stiffness(law: MeshLaw):
-    """The local stiffness (N/um) over the cycle at the case's torque, (P,)."""
+    """The local stiffness (N/um) over the cycle at the case's torque, at the table's equally
+    spaced positions j / positions, (positions,)."""
     f = law.case_torque / law.base_radius
-    return law.stiffness_at(law.cycle_ratio, law.deflection(law.cycle_ratio, f))
+    c = np.arange(law.positions) / law.positions
+    return law.stiffness_at(c, law.deflection(c, f))

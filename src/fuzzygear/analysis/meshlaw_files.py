@@ -21,7 +21,7 @@ def write_mesh_csv(law: MeshLaw, path):
         flank = law.flank
         for p, c in enumerate(law.cycle_ratio):
             for j, t in enumerate(law.torque):
-                w.writerow([f"{c:.6f}", f"{t:.10g}", flank[j], f"{law.te_um[p, j]:.10g}",
+                w.writerow([f"{c:.10g}", f"{t:.10g}", flank[j], f"{law.te_um[p, j]:.10g}",
                             f"{law.deflection_um[p, j]:.10g}", f"{law.force_N[j]:.10g}",
                             f"{law.stiffness[p, j]:.10g}"])
     return path
@@ -50,12 +50,15 @@ def mesh_dataset(law: MeshLaw):
          "onset": (("cycle_ratio", "side"), law.onset_um, {
              "units": "um", "long_name": "deflection where each flank's contact begins "
              "(force 0 between)"})},
-        coords={"cycle_ratio": ("cycle_ratio", law.cycle_ratio, {"units": "1"}),
+        coords={"cycle_ratio": ("cycle_ratio", law.cycle_ratio, {
+                    "units": "1", "long_name": "mesh cycle ratio: j / equally_spaced_positions "
+                    "and where the contacts change or the STE curves (not equally spaced)"}),
                 "torque": ("torque", law.torque, {"units": "N mm"}),
                 "side": ("side", ["coast", "drive"])},
         attrs={"title": "fuzzygear mesh law F(cycle_ratio, deflection)", "solver": law.solver,
                "units": "mm, N inside; tables in N, um", "normal_backlash_um": law.backlash_um,
-               "base_radius_driven_mm": law.base_radius, "case_torque_Nmm": law.case_torque})
+               "base_radius_driven_mm": law.base_radius, "case_torque_Nmm": law.case_torque,
+               "equally_spaced_positions": int(law.positions)})
 
 
 def write_mesh_dataset(law: MeshLaw, path):
@@ -74,7 +77,7 @@ def plot_mesh_law(law: MeshLaw):
     lo = min(law.deflection_um.min(), law.onset_um.min())
     d = np.linspace(lo - 1.0, law.deflection_um.max() + 1.0, 600)
     for c in (0.0, 0.25, 0.5, 0.75):
-        p = int(round(c * law.cycle_ratio.size)) % law.cycle_ratio.size
+        p = int(np.argmin(np.abs(law.cycle_ratio - c)))
         (line,) = left.plot(d, law.force(law.cycle_ratio[p], d), lw=1,
                             label=f"c = {law.cycle_ratio[p]:.3g}")
         left.plot(law.deflection_um[p], law.force_N, "o", ms=3, color=line.get_color())
@@ -83,7 +86,7 @@ def plot_mesh_law(law: MeshLaw):
     left.set_ylabel("mesh force F (N)")
     left.legend(fontsize=7)
     k = case_stiffness(law)
-    right.plot(law.cycle_ratio, k, "o-", ms=3)
+    right.plot(np.arange(law.positions) / law.positions, k, "o-", ms=3)
     right.set_xlabel("mesh cycle ratio")
     right.set_ylabel("local mesh stiffness (N/µm)")
     right.set_title(f"at {law.case_torque:g} N mm ({law.solver})", fontsize=9)
