@@ -115,6 +115,7 @@ def _radau_cycle(model, s, cm, st, cycles):
 def accuracy(model, s, speeds, cycles, steps=None):
     """Each stable state of the periodic sweep at ``speeds`` against Radau integrating on from
     it: DTE peak-to-peak, RMS and force factor; the worst difference, %."""
+    from fuzzygear.model import resolution
     from fuzzygear.model.continuation import periodic_sweep
     from fuzzygear.model.damping import resolved
     from fuzzygear.model.periodic import STEPS, CycleMap
@@ -131,12 +132,15 @@ def accuracy(model, s, speeds, cycles, steps=None):
             print(f"  {om:6.1f} rad/s branch {res.branch[i]}: {what}")
             continue
         t0 = time.perf_counter()
-        te, force, drift = _radau_cycle(model, s, cm, st, cycles)
+        # Radau sampled at the state's own steps (``resolution`` may have refined it)
+        own = resolution.with_steps(cm, st.te.size - 1)
+        te, force, drift = _radau_cycle(model, s, own, st, cycles)
         pp, rms = np.ptp(te), np.sqrt(np.mean((te - te.mean()) ** 2))
         ff = force.max() / st.static_force
         errs = pp / st.dte_pp - 1, rms / st.dte_rms - 1, ff / st.force_factor - 1
         worst = max(worst, *map(abs, errs))
-        print(f"  {om:6.1f} rad/s branch {res.branch[i]}: shooting DTE {st.dte_pp:.4f} um, "
+        print(f"  {om:6.1f} rad/s branch {res.branch[i]} ({own.steps} steps): shooting DTE "
+              f"{st.dte_pp:.4f} um, "
               f"RMS {st.dte_rms:.4f}, force factor {st.force_factor:.4f}; Radau {pp:.4f} "
               f"({100 * errs[0]:+.3f} %), {rms:.4f} ({100 * errs[1]:+.3f} %), {ff:.4f} "
               f"({100 * errs[2]:+.3f} %); drift {drift:.1e} um over {cycles} cycles "

@@ -69,7 +69,10 @@ def _scipy(y0, om, cycles, rtol=1e-10):
 def backlash():
     """The oscillator's map and its periodic sweep at 0.84, 0.88 and 0.92 WN / z1."""
     cm = LawCycleMap(_table(A, B, 4), M, C, W, RB, Z1, steps=STEPS)
-    return cm, periodic_sweep(None, WN / Z1 * np.array([0.84, RATIO, 0.92]), cycle_map=cm)
+    # at STEPS the states, compared with scipy's at the same times (not re-solved finer where
+    # the impacts' peak force, sampled at the steps, still changes)
+    return cm, periodic_sweep(None, WN / Z1 * np.array([0.84, RATIO, 0.92]), cycle_map=cm,
+                              resolve=False)
 
 
 def _states(res):

@@ -253,6 +253,7 @@ def _report(res, method, z1, natural):
     if method == "periodic":
         folds = ", ".join(f"{f:.5g} rad/s" for f in res.folds) or "none in the range"
         console.print(f"folds (a run-up or run-down jumps there): {folds}")
+        _report_steps(res)
         for a, b in getattr(res, "untraced", ()):
             sys.stderr.write(f"warning: from {a:.5g} to {b:.5g} rad/s the run-up and the "
                              "run-down reach different states and the curve between them "
@@ -270,6 +271,28 @@ def _report(res, method, z1, natural):
                          f"{none[0]:.5g} rad/s): a subharmonic, quasi-periodic or chaotic "
                          "motion, or one not settled; no response is reported there "
                          "(sweep.csv: stable 0 or converged 0)\n")
+
+
+def _report_steps(res):
+    """The steps a mesh cycle the states are at and their numbers' change from half as many
+    (``model.resolution``); a warning for the states whose change is above its tolerance."""
+    import numpy as np
+
+    from ..model.resolution import TOL
+
+    if res.resolution is None or not np.isfinite(res.resolution).any():
+        return
+    ok = np.isfinite(res.resolution)
+    lo, hi = int(res.steps[ok].min()), int(res.steps[ok].max())
+    console.print(f"steps a mesh cycle: {lo if lo == hi else f'{lo} to {hi}'} (each state's "
+                  "DTE, RMS and force factor within "
+                  f"{100 * np.nanmax(res.resolution[ok]):.2g} % of its own at half its steps)")
+    bad = ok & (res.resolution > TOL)
+    if bad.any():
+        sys.stderr.write(f"warning: {bad.sum()} states still change by up to "
+                         f"{100 * res.resolution[bad].max():.2g} % from {hi // 2} to {hi} "
+                         "steps a mesh cycle: their force factor is resolved no better "
+                         "(sweep.csv: resolution)\n")
 
 
 def _sweep(config, speeds, out, settle, read, workers, quiet, rtol, max_settle, mesh=None):

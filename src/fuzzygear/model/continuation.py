@@ -21,6 +21,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from . import resolution
 from .damping import resolved
 from .dynamics import DynamicSettings
 from .passes import ABOVE, ANGLE_SCALE, beyond, counter, run_pass, states_differ
@@ -63,6 +64,10 @@ class PeriodicSweep:
     # (lowest, highest) speed, rad/s, of each band where the run-up and run-down differ and
     # the curve between them was not traced: its unstable states and folds are not reported
     untraced: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
+    # each state's steps a mesh cycle and its numbers' largest relative change from half as
+    # many (``resolution``; None: all at the sweep's steps, unchecked)
+    steps: np.ndarray | None = None
+    resolution: np.ndarray | None = None
 
     @property
     def mesh_frequency(self):
@@ -223,7 +228,7 @@ def _branches(path):
 
 
 def periodic_sweep(model, speeds, settings=None, steps=STEPS, progress=None, executor=None,
-                   cycle_map=None) -> PeriodicSweep:
+                   cycle_map=None, resolve=True) -> PeriodicSweep:
     """The periodic steady states at ``speeds`` (rad/s) on every branch found (module
     docstring). A run-up (each speed's Newton iteration from the state of the speed below,
     the first from the static state) and a run-down (from the top speed's state reached from
@@ -233,7 +238,10 @@ def periodic_sweep(model, speeds, settings=None, steps=STEPS, progress=None, exe
     each requested speed the trace covers is solved on it. ``executor`` (a
     ``concurrent.futures`` executor) traces above the range beside the run-down; ``progress(done,
     total)`` counts the passes' speeds. ``cycle_map``: the map to sweep in place of
-    ``model``'s (``meshdynamics.LawCycleMap``: the mesh-law model; ``model`` then unused)."""
+    ``model``'s (``meshdynamics.LawCycleMap``: the mesh-law model; ``model`` then unused).
+    ``resolve``: the states are solved again at twice the steps, four times, ... where
+    ``steps`` do not resolve them (``resolution``: the result's ``steps`` and
+    ``resolution``); the traced path and the passes' DTE stay at ``steps``."""
     speeds = np.unique(np.asarray(speeds, float))
     cm = _map(model, settings, steps, cycle_map)
     total = 2 * speeds.size
@@ -274,7 +282,28 @@ def periodic_sweep(model, speeds, settings=None, steps=STEPS, progress=None, exe
             _solve_branch(cm, path, idx, speeds, rows)
     res = _result(cm, speeds, rows, paths, folds)
     pp = [[s.dte_pp if s.converged else np.nan for s in p] for p in (up, down)]
-    return replace(res, passes=np.column_stack([speeds, *pp]), untraced=untraced)
+    res = replace(res, passes=np.column_stack([speeds, *pp]), untraced=untraced)
+    return _resolved(cm, res) if resolve else res
+
+
+def _resolved(cm, res):
+    """``res`` with its states at the steps ``resolution.resolve`` finds enough."""
+    states, steps, change = resolution.resolve(cm, res.states)
+    return replace(_restated(res, states), steps=steps, resolution=change)
+
+
+def _restated(res, states):
+    """``res`` with its states (and their numbers) replaced by ``states``, one for one."""
+    ok = np.array([s.converged for s in states])
+
+    def col(f):
+        return np.array([f(s) if s.converged else np.nan for s in states])
+
+    return replace(res, stable=np.array([s.stable for s in states]) & ok, converged=ok,
+                   branch=np.where(ok, res.branch, -1), dte_pp=col(lambda s: s.dte_pp),
+                   dte_rms=col(lambda s: s.dte_rms), force_factor=col(lambda s: s.force_factor),
+                   max_multiplier=col(lambda s: float(np.max(np.abs(s.multipliers)))),
+                   states=tuple(states))
 
 
 def _covered(paths, speeds):

@@ -186,6 +186,11 @@ class LawCycleMap(CycleMap):
         return float(np.sqrt(self.table.mean_stiffness(self.load) / self.mass))
 
     @property
+    def highest_frequency(self) -> float:
+        """The one mode's: ``natural_frequency``, rad/s."""
+        return self.natural_frequency
+
+    @property
     def damping_ratio(self) -> float:
         """c_m / (2 sqrt(k_mean m_e)): the mesh mode's ratio of critical."""
         return self.damping / (2.0 * np.sqrt(self.table.mean_stiffness(self.load) * self.mass))

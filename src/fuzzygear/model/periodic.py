@@ -134,6 +134,14 @@ class CycleMap:
         """The mesh mode's natural frequency, rad/s (``mesh_mode``)."""
         return self._mode[0]
 
+    @cached_property
+    def highest_frequency(self) -> float:
+        """The highest natural frequency of the model linearised about its static state, rad/s
+        (undamped: sqrt of the largest eigenvalue of M^-1 K; the teeth's)."""
+        M, K, _ = linearised(self, 1.0)
+        lam = np.linalg.eigvals(np.linalg.solve(M, K)).real
+        return float(np.sqrt(max(lam.max(), 0.0)))
+
     @property
     def damping_ratio(self) -> float:
         """The mesh mode's damping ratio of critical (``mesh_mode``)."""

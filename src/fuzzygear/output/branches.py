@@ -10,21 +10,27 @@ from .atomic import atomic_open
 from .figures import subplots
 
 COLUMNS = ["speed_rad_s", "mesh_frequency_rad_s", "branch", "stable", "converged",
-           "dte_pp_um", "dte_rms_um", "mesh_force_factor", "max_floquet_multiplier"]
+           "dte_pp_um", "dte_rms_um", "mesh_force_factor", "max_floquet_multiplier", "steps",
+           "resolution"]
 
 
 def write_branches_csv(res, path):
     """``sweep.csv`` of a ``model.continuation.PeriodicSweep``: one row a steady state (a
     speed repeats where states coexist), ``branch`` 0 for the lowest DTE at that speed, 1 the
-    next...; a speed where none converged has ``converged`` 0, branch -1 and no values."""
+    next...; a speed where none converged has ``converged`` 0, branch -1 and no values;
+    ``steps`` the steps a mesh cycle the state was solved at, ``resolution`` its numbers'
+    largest relative change from half as many (``model.resolution``)."""
     with atomic_open(path, "w", newline="") as fh:
         wr = csv.writer(fh)
         wr.writerow(COLUMNS)
         for i in range(res.speeds.size):
             vals = [res.dte_pp[i], res.dte_rms[i], res.force_factor[i], res.max_multiplier[i]]
+            steps = "" if res.steps is None else int(res.steps[i])
+            change = np.nan if res.resolution is None else res.resolution[i]
             wr.writerow([f"{res.speeds[i]:.8g}", f"{res.mesh_frequency[i]:.8g}",
                          int(res.branch[i]), int(res.stable[i]), int(res.converged[i])]
-                        + [f"{v:.8g}" if np.isfinite(v) else "" for v in vals])
+                        + [f"{v:.8g}" if np.isfinite(v) else "" for v in vals]
+                        + [steps, f"{change:.3g}" if np.isfinite(change) else ""])
     return path
 
 
