@@ -45,8 +45,9 @@ def test_an_unresolved_force_factor_is_solved_finer_until_it_agrees_with_4096_st
 def test_a_resolved_state_stops_at_the_first_doubling(paper_map):
     """At 500 rad/s the teeth's highest mode makes 51 oscillations a mesh cycle (8 steps each
     at least: 408) and the state's numbers change by less than the tolerance at 512: one
-    doubling, the state kept at 512 steps. At 350 rad/s they change as little, but the mode makes 73:
-    refined to 1024 steps (8 an oscillation at least), its numbers as little changed."""
+    doubling, the state kept at 512 steps. At 350 rad/s they change as little, but the mode
+    makes 73: refined to 1024 steps (8 an oscillation at least), its numbers as little
+    changed."""
     cm = paper_map
     assert cm.highest_frequency / (cm.z1 * 500.0) == pytest.approx(51.0, abs=0.5)
     st = cm.steady(500.0)
