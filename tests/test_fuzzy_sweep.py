@@ -94,3 +94,20 @@ def test_a_fuzzy_sweep_run_again_resumes_from_its_run_log(swept):
     assert again.returncode == 0, again.stderr
     assert "0 evaluations run now" in again.stdout
     assert (out / "fuzzy_sweep.nc").is_file() and (out / "fuzzy_sweep.png").is_file()
+
+
+def test_the_crisp_run_s_steps_are_checked_and_the_steps_it_names_resolve_it(swept):
+    """The command says how far the crisp run's stable states move when resolved
+    (``study.sweepcheck``); run again at the steps it names, they move by no more than the
+    tolerance."""
+    from fuzzygear.case.study import load_study
+    from fuzzygear.model.resolution import TOL
+    from fuzzygear.study.sweepcheck import crisp_resolution
+
+    cfg_path, _, p = swept
+    assert "the crisp run's stable states" in p.stdout + p.stderr
+    cfg = load_study(cfg_path, solver_kind="dynamic")
+    change, need = crisp_resolution(cfg, [340.0, 360.0], 256)
+    assert change > 0 and need >= 512
+    again, _ = crisp_resolution(cfg, [340.0, 360.0], need)
+    assert again <= TOL

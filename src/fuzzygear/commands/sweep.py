@@ -175,6 +175,7 @@ def _fuzzy(config, speeds, out, steps, workers, quiet, mesh=None):
         console.print(f"DTE peak-to-peak at {res.speeds[k]:.5g} rad/s, {name}: {support}, "
                       f"{crisp}{note}")
     _scalar_lines(res)
+    _crisp_steps(cfg, w, steps)
     for method in ("hanss", "paper_unit_free"):  # the raw one's ratios carry units
         sh = res.influence[method]
         shares = ", ".join(f"{n} " + (f"{v[0, 0, k]:.3f}" if np.isfinite(v[0, 0, k]) else
@@ -183,6 +184,27 @@ def _fuzzy(config, speeds, out, steps, workers, quiet, mesh=None):
                       f"{shares}")
     console.print(f"wrote {out / 'fuzzy_sweep.csv'}, fuzzy_sweep_scalars.csv, "
                   "fuzzy_sweep_influence.csv, fuzzy_sweep.nc, fuzzy_sweep.png and report.html")
+
+
+def _crisp_steps(cfg, speeds, steps):
+    """Say how far the crisp run's states move when resolved (``study.sweepcheck``): a line,
+    and a warning where the bands' numbers may be off by more than the tolerance."""
+    import numpy as np
+
+    from ..model.resolution import TOL
+    from ..study.sweepcheck import crisp_resolution
+
+    change, need = crisp_resolution(cfg, speeds, steps)
+    if not np.isfinite(change):
+        return
+    if change > TOL:
+        sys.stderr.write(f"warning: at {steps} steps a mesh cycle the crisp run's stable states "
+                         f"move by up to {100 * change:.2g} % (DTE, RMS or force factor) when "
+                         f"resolved, at up to {need} steps: the bands are no closer than that; "
+                         f"--steps {need} resolves the crisp run\n")
+    else:
+        console.print(f"steps a mesh cycle: {steps} (the crisp run's stable states within "
+                      f"{100 * change:.2g} % of themselves resolved)")
 
 
 def _scalar_lines(res):
