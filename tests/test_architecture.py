@@ -16,7 +16,7 @@ LAYERS = {
     "errors": set(),
     "processes": set(),
     "fuzzy": {"errors"},  # it knows nothing of gears
-    "geometry": {"errors"},
+    "geometry": {"errors", "output.csvtext"},  # a user's CSV read as the outputs' are
     "model": {"geometry", "errors"},
     "stiffness": {"geometry", "model", "errors"},
     # the solvers write their own results and caches whole (output.atomic: stdlib only) and

@@ -36,8 +36,6 @@ finite number, a tooth or flank out of range, a point twice or a grid with holes
 not cover the flank) is refused with one line naming the file and the line.
 """
 
-import csv
-import io
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
@@ -45,6 +43,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
+from ..output.csvtext import csv_rows
 
 COVER = 1e-3  # mm: how near the grid must come to each end of the flank
 FLANKS = ("+", "-")
@@ -142,32 +141,9 @@ def read_topography(path, s_active, face_width, base_radius=None, teeth=None) ->
 
 
 def _rows(path):
-    try:
-        data = path.read_bytes()
-    except FileNotFoundError:
-        raise InputError(str(path), "no such file") from None
-    except IsADirectoryError:
-        raise InputError(str(path), "is a folder, not a CSV file") from None
-    except PermissionError:
-        raise InputError(str(path), "cannot be read: permission denied") from None
-    if b"\0" in data:
-        raise InputError(str(path), "a binary file, not a CSV table of a flank topography")
-    try:
-        text = data.decode("utf-8-sig")
-    except UnicodeDecodeError as exc:
-        raise InputError(str(path), f"not UTF-8 text (byte {exc.start}): not a CSV table of a "
-                         "flank topography") from None
-    reader = csv.reader(io.StringIO(text))
-    try:
-        header = [h.strip() for h in next(reader, [])]
-        rows = [(reader.line_num, [c.strip() for c in cells]) for cells in reader
-                if any(x.strip() for x in cells)]
-    except csv.Error as exc:
-        raise InputError(str(path), f"line {reader.line_num}: not CSV ({exc})") from None
-    if not any(header):
-        raise InputError(str(path), "empty: a topography needs a header (roll_mm,face_mm,"
-                         "deviation_um) and a row per point")
-    return header, rows
+    header, rows = csv_rows(path, "a flank topography", "a topography needs a header "
+                            "(roll_mm,face_mm,deviation_um) and a row per point")
+    return header, [(n, [c.strip() for c in cells]) for n, cells in rows]
 
 
 def _columns(path, header, base_radius):

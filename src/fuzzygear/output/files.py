@@ -1,7 +1,6 @@
 """Files written by the commands (CSV with units in the column names)."""
 
 import csv
-import io
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -9,6 +8,7 @@ import numpy as np
 
 from ..errors import InputError
 from .atomic import atomic_open
+from .csvtext import csv_rows
 
 
 def write_sweep_csv(res, path):
@@ -186,36 +186,10 @@ def read_ste_csv(path) -> SteTable:
 
 
 def _csv_rows(path):
-    """The header (names stripped) and the non-blank rows [(line number, cells)] of ``path``,
-    refused (``InputError``) where it is missing, a folder, unreadable, binary or empty."""
-    try:
-        data = path.read_bytes()
-    except FileNotFoundError:
-        raise InputError(str(path), "no such file") from None
-    except IsADirectoryError:
-        raise InputError(str(path), "is a folder, not a CSV file") from None
-    except PermissionError:
-        raise InputError(str(path), "cannot be read: permission denied") from None
-    if b"\0" in data:
-        raise InputError(str(path), "a binary file, not a CSV table of an STE curve")
-    try:
-        text = data.decode("utf-8-sig")
-    except UnicodeDecodeError as exc:
-        raise InputError(str(path), f"not UTF-8 text (byte {exc.start}): not a CSV table of "
-                         "an STE curve") from None
-    reader = csv.reader(io.StringIO(text))
-    try:
-        header = [h.strip() for h in next(reader, [])]
-        rows = [(reader.line_num, cells) for cells in reader if any(x.strip() for x in cells)]
-    except csv.Error as exc:
-        raise InputError(str(path), f"line {reader.line_num}: not CSV ({exc})") from None
-    if not any(header):
-        raise InputError(str(path), "empty: a curve needs a header (cycle_ratio,ste_um,...) "
-                         "and a row per position")
-    twice = sorted({h for h in header if header.count(h) > 1})
-    if twice:
-        raise InputError(str(path), f"column {twice[0]} appears twice in the header")
-    return header, rows
+    """The header (names stripped) and the non-blank rows [(line number, cells)] of ``path``
+    (``csvtext.csv_rows``)."""
+    return csv_rows(path, "an STE curve", "a curve needs a header (cycle_ratio,ste_um,...) "
+                    "and a row per position")
 
 
 class _Cells:
