@@ -192,3 +192,27 @@ def test_passes_find_the_states_past_a_jump_and_the_run_down_its_start():
         assert all(st.converged for st in (*a, *b))
         assert [st.dte_pp for st in a] == pytest.approx([st.dte_pp for st in b], rel=0.01)
     assert coarse[1][-1].dte_pp == pytest.approx(coarse[0][-1].dte_pp, rel=1e-6)
+
+
+def test_a_fold_the_branch_runs_through_is_a_kink_not_a_fold(ref):
+    """``continuation._through`` tells a fold from a kink of the curve (a contact that starts
+    or ends grazing, where the map is not smooth and a trace's tangent can turn for a point):
+    at the fold at 369.68 rad/s the run-up's branch cannot be followed past it by Newton's
+    method from the trace's point before it; at 436.3 rad/s, where a trace once turned, it
+    runs on (in 0.1 rad/s steps it passes 436 to 439 rad/s, its DTE falling)."""
+    from fuzzygear.model.continuation import _through, run_up_and_down, trace
+    from fuzzygear.model.damping import resolved
+
+    model, s = ref
+    cm = CycleMap(resolved(model, s), s)
+    up, _ = run_up_and_down(model, [350.0, 360.0], s)
+    path, folds = trace(cm, 360.0, 372.0, up[-1], reach=0.2, max_points=40)
+    assert folds == pytest.approx([369.68], abs=0.01)
+    i = next(k for k in range(1, len(path))
+             if np.sign(path[k].tangent_speed) != np.sign(path[k - 1].tangent_speed))
+    assert not _through(cm, path, i, folds[0])
+    up, _ = run_up_and_down(model, [420.0, 430.0], s)
+    path, folds = trace(cm, 430.0, 440.0, up[-1], reach=0.1, max_points=30)
+    assert not folds
+    i = next(k for k in range(1, len(path)) if path[k].state.speed > 436.3)
+    assert _through(cm, path, i, 436.3)

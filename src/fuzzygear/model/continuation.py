@@ -24,8 +24,8 @@ import numpy as np
 from . import resolution
 from .damping import resolved
 from .dynamics import DynamicSettings
-from .passes import ABOVE, ANGLE_SCALE, beyond, counter, run_pass, states_differ
-from .periodic import SHOOT_TOL, STEPS, CycleMap, SteadyState
+from .passes import ABOVE, ANGLE_SCALE, beyond, counter, follow, run_pass, states_differ
+from .periodic import SHOOT_TOL, STEPS, TAIL, CycleMap, SteadyState
 
 FOLD_TOL = 2e-3  # relative: a fold's speed is bisected to this
 TRACE_POINTS = 80  # points a trace takes at most
@@ -98,7 +98,7 @@ class _Tracer:
         A[:, :-1] = (J - np.eye(x.size)) * xs[None, :] / xs[:, None]
         A[:, -1] = (yw - y) / dw * self.ws / xs
         mult = np.linalg.eigvals(J)
-        state = SteadyState(w, x.copy(), te, ft, mult, True, 0, cm.static_force)
+        state = SteadyState(w, x.copy(), te, ft, mult, True, 0, cm.static_force, J)
         return r, A, state
 
     def tangent(self, A, previous=None, sense=1.0):
@@ -115,19 +115,33 @@ class _Tracer:
         u0 = np.r_[x / xs, w / self.ws]
         up = u0 + ds * t
         u = up.copy()
+        full, A, state = True, None, None
         for _ in range(max_iter):
             xi, wi = u[:-1] * xs, u[-1] * self.ws
             if not wi > 0:
                 return None
-            out = self.system(xi, wi)
+            out = self.system(xi, wi) if full else self._check(xi, wi, state)
             if out is None:
                 return None
-            r, A, state = out
+            r, A, state = out[0], A if out[1] is None else out[1], out[2]
             f = np.r_[r, t @ (u - up)]
-            if np.max(np.abs(r)) * ANGLE_SCALE < SHOOT_TOL and abs(f[-1]) < 1e-10:
+            size = np.max(np.abs(r)) * ANGLE_SCALE
+            if size < SHOOT_TOL and abs(f[-1]) < 1e-10:
                 return xi, wi, A, state
             u = u - np.linalg.solve(np.vstack([A, t]), f)
+            full = size > TAIL  # as ``CycleMap.steady``: the next run only checks
         return None
+
+    def _check(self, x, w, last):
+        """(residual, None, state) at (x, w) by one cycle without its derivatives: the state's
+        multipliers ``last``'s, the iterate's before."""
+        cm = self.cm
+        y, te, ft, _, failed = cm.run(x, w)
+        if failed or not np.isfinite(y).all():
+            return None
+        state = SteadyState(w, x.copy(), te, ft, last.multipliers, True, 0, cm.static_force,
+                            last.jacobian)
+        return (y - x) / self.xs, None, state
 
 
 def trace(cm: CycleMap, lo, hi, start: SteadyState, ds=0.1, max_points=400, reach=0.3,
@@ -166,7 +180,7 @@ def trace(cm: CycleMap, lo, hi, start: SteadyState, ds=0.1, max_points=400, reac
         x, w, t = xn, wn, tn
         path.append(PathPoint(state, float(t[-1])))
         ds = min(ds * 1.5, ds_max)
-    return path, _real_folds(path, folds)
+    return path, sorted(f for i, f in _real_folds(path, folds) if not _through(cm, path, i, f))
 
 
 def _span(path):
@@ -175,16 +189,32 @@ def _span(path):
 
 
 def _real_folds(path, folds):
-    """The folds' speeds, less a sign of the tangent's speed that flips at one point only and
-    back at the next (a tangent taken near another singular point, not a turn)."""
+    """The folds (index of the point after, speed), less a sign of the tangent's speed that
+    flips at one point only and back at the next (a tangent taken near another singular
+    point, not a turn)."""
     flips = {i for i, _ in folds}
     out = []
     for i, f in folds:
         if f is None or (i + 1) in flips or (i - 1) in flips:
             continue
-        if not out or f > out[-1] * (1 + 2 * FOLD_TOL) or f < out[-1] * (1 - 2 * FOLD_TOL):
-            out.append(f)
-    return sorted(out)
+        if not out or f > out[-1][1] * (1 + 2 * FOLD_TOL) or f < out[-1][1] * (1 - 2 * FOLD_TOL):
+            out.append((i, f))
+    return out
+
+
+def _through(cm, path, i, f):
+    """Whether the branch the trace came along runs on in speed past the fold ``f`` it found
+    after ``path[i - 1]``: Newton's method from that point's tangent (``passes.follow``)
+    lands on the branch beyond the fold. Then the tangent's turn was a kink of the curve
+    (a contact that starts or ends grazing, where the map is not smooth), not a fold: the
+    reference pair's run-up passes 436-439 rad/s in 0.1 rad/s steps, its DTE falling, where
+    a trace once turned at 436.3."""
+    before = path[i - 1]
+    sense = np.sign(before.tangent_speed)
+    if sense == 0:
+        return False
+    beyond = f * (1 + sense * 3 * FOLD_TOL)
+    return follow(cm, before.state, beyond)[0] is not None
 
 
 def _bisect_fold(tr, x, w, t, ds):

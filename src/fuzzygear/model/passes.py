@@ -149,4 +149,6 @@ def states_differ(cm, a, b):
             and np.max(np.abs(a.y0 - b.y0)[:cm.n]) > 1e-3 * ANGLE_SCALE)
 
 
-__all__ = ["beyond", "counter", "run_pass", "states_differ"]
+follow = _follow  # continuation checks its folds with it
+
+__all__ = ["beyond", "counter", "follow", "run_pass", "states_differ"]

@@ -35,6 +35,7 @@ STEP_ITER = 12  # Newton iterations a step, at most
 ACCEPT = 1e-10  # rad: an angle update this small ends a step's Newton iteration once applied
 SHOOT_TOL = 1e-9  # rad (and rad / T for speeds): the fixed point's residual (TE 1e-4 um)
 SHOOT_ITER = 25
+TAIL = 1e-6  # a residual below which Newton's next run is a plain check (``steady``)
 
 
 @dataclass(frozen=True)
@@ -204,9 +205,10 @@ class CycleMap:
         if settle:
             x = self.settle(x, speed, settle)
         scale = self.scale(speed)
-        converged, it, worse, best = False, 0, 0, np.inf
+        converged, it, worse, best, J, fresh = False, 0, 0, np.inf, None, True
         for it in range(1, max_iter + 1):  # noqa: B007 - counted after the loop
-            y, te, ft, J, failed = self.run(x, speed, monodromy=True)
+            y, te, ft, Jn, failed = self.run(x, speed, monodromy=fresh)
+            J = Jn if fresh else J
             r = y - x
             if failed or not np.isfinite(r).all():
                 break
@@ -224,6 +226,10 @@ class CycleMap:
                 x = x - np.linalg.solve(J - np.eye(J.shape[0]), r)
             except np.linalg.LinAlgError:  # a multiplier of 1: no isolated fixed point here
                 break
+            # Newton converges quadratically: from a residual this small the next iterate is
+            # the fixed point to far below SHOOT_TOL, and its run only checks it (no
+            # monodromy: the multipliers are this iterate's, within its distance of 1e-8)
+            fresh = size > TAIL
         # a diverging iteration's last monodromy may hold infinities: no multipliers then
         ok = J is not None and np.isfinite(J).all()
         mult = np.linalg.eigvals(J) if ok else np.full(1, np.nan)
