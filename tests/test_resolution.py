@@ -29,7 +29,8 @@ def _numbers(st):
 def test_an_unresolved_force_factor_is_solved_finer_until_it_agrees_with_4096_steps(paper_map):
     """At 346 rad/s the reference pair's stable state has its force factor 4 % off at 256 steps
     (its teeth's highest modes make some 70 oscillations a mesh cycle, 3.6 steps each): the
-    check finds it, solves it at 512 and 1024 steps, and the state it returns has DTE, RMS and
+    check finds it, solves it again finer (1024 steps at once: 8 an oscillation of that
+    mode) until it stops changing, and the state it returns has DTE, RMS and
     force factor within 0.1 % of those of the same state at 4096 steps."""
     cm = paper_map
     st = cm.steady(346.0)

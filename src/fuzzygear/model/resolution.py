@@ -50,18 +50,23 @@ def change(a, b) -> float:
 
 def resolve(cm, states, tol=TOL, max_steps=MAX_STEPS):
     """(states, steps, changes): each of ``states`` (found on ``cm``) solved again by Newton's
-    method from itself at twice the steps, and again at twice those while its numbers change
-    by more than ``tol`` (``change``) or the steps give the highest mode fewer than
-    ``PER_OSCILLATION`` a period (``cm.highest_frequency``), at most ``max_steps``; the
-    finer state, its steps and its last change (NaN for a state that had not converged). A
-    state that converges on the coarser steps but not the finer is returned unconverged: a
-    state near where it stops existing, never reported as the response."""
+    method from itself at twice the steps (or at once at the power of two the highest mode
+    asks, ``PER_OSCILLATION`` steps an oscillation of ``cm.highest_frequency``), and again at
+    twice those while its numbers change by more than ``tol`` (``change``), at most
+    ``max_steps``; the finer state, its steps and its last change (NaN for a state that had
+    not converged). A state that converges on the coarser steps but not the finer is
+    returned unconverged: a state near where it stops existing, never reported as the
+    response."""
     maps, out, steps, changes = {}, [], [], []
     for s in states:
         n, last, cur = cm.steps, np.nan, s
         least = PER_OSCILLATION * cm.highest_frequency / (cm.z1 * s.speed)
         while cur.converged and 2 * n <= max_steps:
+            # straight to the steps the highest mode asks: the change from the coarser
+            # state, larger than from half the steps, is the stricter check
             n *= 2
+            while n < least and 2 * n <= max_steps:
+                n *= 2
             fine = maps.setdefault(n, with_steps(cm, n)).steady(cur.speed, cur.y0)
             last, cur = change(cur, fine), fine
             if not last > tol and n >= least:
