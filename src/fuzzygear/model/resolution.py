@@ -59,18 +59,23 @@ def resolve(cm, states, tol=TOL, max_steps=MAX_STEPS):
     response."""
     maps, out, steps, changes = {}, [], [], []
     for s in states:
-        n, last, cur = cm.steps, np.nan, s
+        n, last, cur, base = cm.steps, np.nan, s, cm.steps
         least = PER_OSCILLATION * cm.highest_frequency / (cm.z1 * s.speed)
         while cur.converged and 2 * n <= max_steps:
             # straight to the steps the highest mode asks: the change from the coarser
             # state, larger than from half the steps, is the stricter check
-            n *= 2
-            while n < least and 2 * n <= max_steps:
-                n *= 2
-            fine = maps.setdefault(n, with_steps(cm, n)).steady(cur.speed, cur.y0)
-            last, cur = change(cur, fine), fine
+            m = 2 * n
+            while m < least and 2 * m <= max_steps:
+                m *= 2
+            fine = maps.setdefault(m, with_steps(cm, m)).steady(cur.speed, cur.y0)
+            last, cur, base, n = change(cur, fine), fine, n, m
             if not last > tol and n >= least:
                 break
+        if cur.converged and last > tol and base < n // 2:
+            # at the most steps, the change from far coarser ones says little of these: the
+            # change from half of them does
+            half = maps.setdefault(n // 2, with_steps(cm, n // 2)).steady(cur.speed, cur.y0)
+            last = change(half, cur) if half.converged else last
         out.append(cur)
         steps.append(n)
         changes.append(last)
