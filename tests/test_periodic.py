@@ -216,3 +216,26 @@ def test_a_fold_the_branch_runs_through_is_a_kink_not_a_fold(ref):
     assert not folds
     i = next(k for k in range(1, len(path)) if path[k].state.speed > 436.3)
     assert _through(cm, path, i, 436.3)
+
+
+def test_a_run_down_copies_the_run_up_only_where_it_would_solve_the_same_state(ref):
+    """Where the run-down lands on the run-up's state and the run-up came to it from below
+    along its branch, the run-down's state below is the run-up's, copied: the same, within
+    Newton's tolerance, as the run-down solving it (here below and above the jump band)."""
+    from fuzzygear.model.damping import resolved
+    from fuzzygear.model.passes import beyond, run_pass
+
+    model, s = ref
+    cm = CycleMap(resolved(model, s), s)
+    w = np.linspace(300.0, 400.0, 9)
+    trail = []
+    up = run_pass(cm, w, trail=trail)
+    first = beyond(cm, up[-1], w[0], w[-1])
+    copied = run_pass(cm, w[::-1], None, first, up[-1], mirror=(up, trail))[::-1]
+    solved = run_pass(cm, w[::-1], None, first, up[-1])[::-1]
+    same = [a is b for a, b in zip(copied, up, strict=True)]
+    assert any(same) and not all(same)
+    for a, b in zip(copied, solved, strict=True):
+        assert a.converged and b.converged
+        assert np.max(np.abs(a.y0 - b.y0)[:cm.n]) < 1e-8
+        assert a.dte_pp == pytest.approx(b.dte_pp, rel=1e-6)

@@ -276,7 +276,8 @@ def periodic_sweep(model, speeds, settings=None, steps=STEPS, progress=None, exe
     cm = _map(model, settings, steps, cycle_map)
     total = 2 * speeds.size
     lo, hi = float(speeds[0]), float(speeds[-1])
-    up = run_pass(cm, speeds, counter(progress, 0, total))
+    trail = []
+    up = run_pass(cm, speeds, counter(progress, 0, total), trail=trail)
     paths, folds = [], []
     top = up[-1]
     above = None
@@ -284,7 +285,8 @@ def periodic_sweep(model, speeds, settings=None, steps=STEPS, progress=None, exe
         args = (cm, lo, hi, top, 0.1, TRACE_POINTS // 2, ABOVE)
         above = executor.submit(trace, *args) if executor is not None else trace(*args)
     first = beyond(cm, top, lo, hi) if top.converged else None
-    down = run_pass(cm, speeds[::-1], counter(progress, speeds.size, total), first, top)
+    down = run_pass(cm, speeds[::-1], counter(progress, speeds.size, total), first, top,
+                    mirror=(up, trail))
     if above is not None:
         path, f = above.result() if executor is not None else above
         paths.append(path)
@@ -461,6 +463,7 @@ def run_up_and_down(model, speeds, settings=None, steps=STEPS):
     speeds = np.unique(np.asarray(speeds, float))
     model = resolved(model, settings or DynamicSettings())  # the ratios' damping
     cm = CycleMap(model, settings, steps)
-    up = run_pass(cm, speeds)
+    trail = []
+    up = run_pass(cm, speeds, trail=trail)
     first = beyond(cm, up[-1], speeds[0], speeds[-1]) if up[-1].converged else None
-    return up, run_pass(cm, speeds[::-1], None, first, up[-1])[::-1]
+    return up, run_pass(cm, speeds[::-1], None, first, up[-1], mirror=(up, trail))[::-1]

@@ -23,7 +23,8 @@ def counter(progress, offset, total):
     return None if progress is None else (lambda i: progress(offset + i, total))
 
 
-def run_pass(cm: CycleMap, speeds, progress=None, first=None, fallback=None):
+def run_pass(cm: CycleMap, speeds, progress=None, first=None, fallback=None, trail=None,
+             mirror=None):
     """The states at ``speeds`` in their order, as a run-up or run-down reaches them: from
     each state the next, through intermediate speeds (not reported; ``_walk``: ``PASS_STEP``
     to ``PASS_MAX`` apart), by Newton's method from the branch's tangent; where the branch
@@ -32,12 +33,21 @@ def run_pass(cm: CycleMap, speeds, progress=None, first=None, fallback=None):
     Newton started there.
     The first state from ``first`` (a state at another speed) or, as one after a failure,
     from the static state; where neither converges at the first speed, from ``fallback`` (the
-    run-up's state there, where the run-down starts as the experiment does)."""
-    out, last, step = [], first, PASS_STEP
-    for om in speeds:
-        st = None
-        if last is not None:
-            st, step = _walk(cm, last, om, step)
+    run-up's state there, where the run-down starts as the experiment does).
+
+    ``trail`` (a list) receives, for each state, whether it was reached from the one before
+    along its branch, with no jump. ``mirror``: a run-up's states and trail at the same
+    speeds ascending, for a run-down (``speeds`` descending): where the run-down's state is
+    the run-up's and the run-up came to it from the speed below along its branch, the
+    run-down's state there is the run-up's (the same branch, followed back), copied rather
+    than solved again."""
+    out, last, step, copy = [], first, PASS_STEP, None
+    for p, om in enumerate(speeds):
+        st, joined = None, False
+        if copy is not None:
+            st, copy, joined = copy, None, True
+        elif last is not None:
+            st, step, joined = _walk(cm, last, om, step)
         if st is None:
             st = cm.steady(om)
             if not st.converged:
@@ -45,31 +55,45 @@ def run_pass(cm: CycleMap, speeds, progress=None, first=None, fallback=None):
         if not st.converged and not out and fallback is not None and fallback.converged:
             st = cm.steady(om, fallback.y0, y0_speed=fallback.speed)
         out.append(st)
+        if trail is not None:
+            trail.append(joined and st.converged)
         last = st if st.converged else None
+        if mirror is not None and last is not None:
+            copy = _mirrored(cm, mirror, len(speeds) - 1 - p, last)
         if progress:
             progress(len(out))
     return out
 
 
+def _mirrored(cm, mirror, i, st):
+    """The run-up's state below index ``i`` (ascending) where ``st`` is its state at ``i`` and
+    it came there from below along its branch (``run_pass``'s ``mirror``); else None."""
+    states, trail = mirror
+    if i > 0 and trail[i] and states[i - 1].converged and not states_differ(cm, st, states[i]):
+        return states[i - 1]
+    return None
+
+
 def _walk(cm, last, om, step):
     """(the state at ``om`` reached from ``last`` on its branch (``_follow``) or, where the
     branch ends, where the motion goes (``_settled``), in equal relative steps of at most
-    ``step``, or None; the step to go on with). The step grows by half after a state found
-    in ``FAST`` Newton iterations or fewer, up to ``PASS_MAX``, and
-    is ``PASS_STEP`` again after one that took more or a jump: small where the branch bends
-    or ends, long where it is straight."""
+    ``step``, or None; the step to go on with; whether it came with no jump). The step grows
+    by half after a state found in ``FAST`` Newton iterations or fewer, up to ``PASS_MAX``,
+    and is ``PASS_STEP`` again after one that took more or a jump: small where the branch
+    bends or ends, long where it is straight."""
+    joined = True
     while last is not None:
         n = int(np.ceil(abs(np.log(om / last.speed)) / np.log1p(step) - 1e-9))
         w = om if n <= 1 else last.speed * (om / last.speed) ** (1.0 / n)
         st, end = _follow(cm, last, w)
         if st is None:
-            st, step = _settled(cm, end, w), PASS_STEP
+            st, step, joined = _settled(cm, end, w), PASS_STEP, False
         else:
             step = min(1.5 * step, PASS_MAX) if st.iterations <= FAST else PASS_STEP
         last = st
         if w == om:
-            return st, step
-    return None, step
+            return st, step, joined
+    return None, step, False
 
 
 def _follow(cm, last, w, depth=2):
