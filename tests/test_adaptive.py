@@ -116,3 +116,15 @@ def test_a_trapezoidal_core_is_searched_too():
                                 scheme="adaptive")
     assert res.upper[-1] == pytest.approx(0.0, abs=1e-12)
     assert res.lower[-1] == pytest.approx(-0.49)
+
+
+def test_an_interrupted_adaptive_study_counts_its_saved_runs_of_no_total():
+    """The adaptive scheme's refinement adds runs until it converges: an interrupted study's
+    line says how many are saved, not "of" the first round's plan (a sweep stopped at 2468
+    runs once said "2468 of 673"); any other scheme's says of how many."""
+    from types import SimpleNamespace
+
+    from fuzzygear.study.runner import _of
+
+    assert _of(SimpleNamespace(scheme="adaptive", n_evaluations=673)) == ""
+    assert _of(SimpleNamespace(scheme="grid", n_evaluations=241)) == " of 241"

@@ -189,8 +189,8 @@ def _run_locked(cfg, out, executor, where, quiet, new, config_text, outputs, mod
         except KeyboardInterrupt as stop:
             prog.close()
             saved = log.settled(MAX_ATTEMPTS)
-            raise Interrupted(f"{stop_words(stop)}: {saved} of {plan.n_evaluations} "
-                              f"evaluations are saved in {log.path}; the same command resumes",
+            raise Interrupted(f"{stop_words(stop)}: {saved}{_of(plan)} evaluations are saved "
+                              f"in {log.path}; the same command resumes",
                               stop_code(stop)) from None
         except (sqlite3.Error, OSError) as exc:  # a commit that failed: a full disk, most likely
             kind = storage_kind(exc, out)
@@ -198,7 +198,7 @@ def _run_locked(cfg, out, executor, where, quiet, new, config_text, outputs, mod
                 raise
             prog.close()
             raise storage_error(kind, f"writing the run log {log.path} failed", exc,
-                                log.saved_line(plan.n_evaluations)) from None
+                                log.saved_line(_total(plan))) from None
         finally:
             prog.close()
         phases["evaluations"] = time.perf_counter() - t0
@@ -369,3 +369,14 @@ def _figure_args(outcome, cfg, out, res=None, runs=None):
     return {k: (k, res, outcome.cycle_ratio, tuple(cfg.study.membership_at), outcome.fem,
                 out / FIGURES[k], q, runs if k == "runs" else None)
             for k in sorted(FIGURES, key=lambda k: k != "influence_levels")}
+
+
+def _total(plan):
+    """The evaluations the study will have run: the plan's, but for the adaptive scheme, whose
+    refinement adds runs until it has converged (None: not known while it runs)."""
+    return None if plan.scheme == "adaptive" else plan.n_evaluations
+
+
+def _of(plan):
+    total = _total(plan)
+    return "" if total is None else f" of {total}"
