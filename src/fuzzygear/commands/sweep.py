@@ -276,7 +276,7 @@ def _report(res, method, z1, natural):
         folds = ", ".join(f"{f:.5g} rad/s" for f in res.folds) or "none in the range"
         console.print(f"folds (a run-up or run-down jumps there): {folds}")
         _report_steps(res)
-        for a, b in getattr(res, "untraced", ()):
+        for a, b in res.untraced:
             sys.stderr.write(f"warning: from {a:.5g} to {b:.5g} rad/s the run-up and the "
                              "run-down reach different states and the curve between them "
                              "turns finer than the speeds asked: its unstable states and folds "

@@ -455,14 +455,14 @@ def _map(model, settings, steps, cycle_map):
     return CycleMap(resolved(model, settings or DynamicSettings()), settings, steps)
 
 
-def run_up_and_down(model, speeds, settings=None, steps=STEPS):
+def run_up_and_down(model, speeds, settings=None, steps=STEPS, cycle_map=None):
     """The run-up's and the run-down's steady states at ``speeds`` (rad/s, ascending), as
     ``periodic_sweep`` finds them (``converged`` False where none was found; the run-down
-    from the state the run-up jumps to just above the range, ``passes.beyond``, else from the top
-    speed's static state), without the unstable branch: a fuzzy sweep's run."""
+    from the state the run-up jumps to just above the range, ``passes.beyond``, else from the
+    top speed's static state), without the unstable branch: a fuzzy sweep's run.
+    ``cycle_map``: as ``periodic_sweep``'s."""
     speeds = np.unique(np.asarray(speeds, float))
-    model = resolved(model, settings or DynamicSettings())  # the ratios' damping
-    cm = CycleMap(model, settings, steps)
+    cm = _map(model, settings, steps, cycle_map)
     trail = []
     up = run_pass(cm, speeds, trail=trail)
     first = beyond(cm, up[-1], speeds[0], speeds[-1]) if up[-1].converged else None

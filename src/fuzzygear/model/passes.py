@@ -75,7 +75,7 @@ def _mirrored(cm, mirror, i, st):
 
 
 def _walk(cm, last, om, step):
-    """(the state at ``om`` reached from ``last`` on its branch (``_follow``) or, where the
+    """(the state at ``om`` reached from ``last`` on its branch (``follow``) or, where the
     branch ends, where the motion goes (``_settled``), in equal relative steps of at most
     ``step``, or None; the step to go on with; whether it came with no jump). The step grows
     by half after a state found in ``FAST`` Newton iterations or fewer, up to ``PASS_MAX``,
@@ -85,7 +85,7 @@ def _walk(cm, last, om, step):
     while last is not None:
         n = int(np.ceil(abs(np.log(om / last.speed)) / np.log1p(step) - 1e-9))
         w = om if n <= 1 else last.speed * (om / last.speed) ** (1.0 / n)
-        st, end = _follow(cm, last, w)
+        st, end = follow(cm, last, w)
         if st is None:
             st, step, joined = _settled(cm, end, w), PASS_STEP, False
         else:
@@ -96,7 +96,7 @@ def _walk(cm, last, om, step):
     return None, step, False
 
 
-def _follow(cm, last, w, depth=2):
+def follow(cm, last, w, depth=2):
     """(the state at ``w`` on ``last``'s branch or None where it ends before, the last state
     on it reached), the step halved up to ``depth`` times."""
     st = _on_branch(cm, last, w)
@@ -105,7 +105,7 @@ def _follow(cm, last, w, depth=2):
     if depth > 0:
         mid = _on_branch(cm, last, 0.5 * (last.speed + w))
         if mid is not None:
-            return _follow(cm, mid, w, depth - 1)
+            return follow(cm, mid, w, depth - 1)
     return None, last
 
 
@@ -141,7 +141,7 @@ def beyond(cm, top, lo, hi):
     reach = hi + max(ABOVE * (hi - lo), 0.10 * hi)
     last = top
     for w in (*_between(top.speed, reach), reach):
-        st, end = _follow(cm, last, w)
+        st, end = follow(cm, last, w)
         if st is None:
             return _settled(cm, end, w)
         last = st
@@ -172,7 +172,5 @@ def states_differ(cm, a, b):
     return (a is not None and b is not None and a.converged and b.converged
             and np.max(np.abs(a.y0 - b.y0)[:cm.n]) > 1e-3 * ANGLE_SCALE)
 
-
-follow = _follow  # continuation checks its folds with it
 
 __all__ = ["beyond", "counter", "follow", "run_pass", "states_differ"]

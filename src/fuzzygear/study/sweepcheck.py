@@ -20,12 +20,12 @@ def crisp_resolution(cfg, speeds, steps):
     ``steps`` where no state of the crisp run is stable) of ``cfg``'s crisp run at ``speeds``
     (rad/s)."""
     case = cfg.case.with_values({p: float(n.modal) for p, n in cfg.fuzzy_numbers().items()})
-    model, s = build_model(case), dynamic_settings(case)
-    up, down = run_up_and_down(model, speeds, s, steps)
+    s = dynamic_settings(case)
+    cm = CycleMap(resolved(build_model(case), s), s, steps)
+    up, down = run_up_and_down(None, speeds, cycle_map=cm)
     states = [x for x in (*up, *down) if x.converged and x.stable]
     if not states:
         return float("nan"), int(steps)
-    cm = CycleMap(resolved(model, s), s, steps)
     fine, need, _ = resolution.resolve(cm, states)
     changes = [resolution.change(a, b) for a, b in zip(states, fine, strict=True)
                if b.converged]
